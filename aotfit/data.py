@@ -1,0 +1,226 @@
+"""From logs to the arrays a fit works on: target, weights, blocks for cross-validation.
+
+The *target* of a fit is the friction force [N] when every log carries a force
+and a normal force, and the friction coefficient [-] otherwise (curve logs,
+coefficient-only tribometer logs; the model then sees N = 1). Mixing the two in
+one fit is refused.
+
+Modes
+-----
+raw
+    Every sample of every log (the default for tribometer and shaker logs).
+stages
+    Per-stage steady means of tribometer logs (``--stages``). Rule: within a
+    stage, a sample is *steady* when its speed is within 5 % of the stage's
+    plateau speed (the median speed of the stage) and at least 20 % of the
+    stage's median stroke duration has passed since the last reversal. The
+    steady samples are averaged per stage and sliding direction into one point
+    (mean force, mean velocity, mean normal force, standard error); the model
+    is evaluated at its steady state.
+curve
+    Curve logs are steady data already.
+
+Blocks (for blocked cross-validation): whole velocity stages for tribometer
+logs, whole vibration cycles for shaker logs, one block per point for curves;
+several logs are held out whole when there are at least three logs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from aotfit.errors import FitInputError
+from aotfit.logs import Log
+from aotfit.models import Series
+
+
+@dataclass(frozen=True, eq=False)
+class FitData:
+    """Everything a fit needs from its logs (SI arrays, one entry per sample)."""
+
+    series: Series
+    y: np.ndarray            # measured friction force [N] or coefficient [-]
+    w: np.ndarray            # residual weights (1 unless standard errors are known)
+    target: str              # "force" | "coefficient"
+    mode: str                # "raw" | "stages" | "curve"
+    log_index: np.ndarray    # which log each sample comes from
+    stage: np.ndarray        # stage number per sample (0 where unknown)
+    block: np.ndarray        # cross-validation block id per sample
+    logs: tuple[Log, ...]
+
+    @property
+    def n(self) -> int:
+        return len(self.y)
+
+    @property
+    def kinds(self) -> set[str]:
+        return {lg.kind for lg in self.logs}
+
+    def subset(self, mask: np.ndarray) -> "FitData":
+        mask = np.asarray(mask, dtype=bool)
+        return FitData(self.series.subset(mask), self.y[mask], self.w[mask], self.target,
+                       self.mode, self.log_index[mask], self.stage[mask], self.block[mask],
+                       self.logs)
+
+    def decimate(self, max_samples: int) -> "FitData":
+        """Every m-th sample so that at most ``max_samples`` remain (static models only)."""
+        if self.n <= max_samples:
+            return self
+        m = int(np.ceil(self.n / max_samples))
+        mask = np.zeros(self.n, dtype=bool)
+        mask[::m] = True
+        return self.subset(mask)
+
+
+def _target_of(logs: list[Log]) -> str:
+    forces = [lg.friction is not None and lg.normal is not None and lg.kind != "curve"
+              for lg in logs]
+    if all(forces):
+        return "force"
+    if not any(forces):
+        return "coefficient"
+    names = ", ".join(f"{lg.path} ({'force' if f else 'coefficient'})" for lg, f in zip(logs, forces))
+    raise FitInputError(
+        "cannot fit force logs and coefficient-only logs together: " + names)
+
+
+def _cycle_blocks(log: Log) -> np.ndarray:
+    """Block id per sample: vibration cycles (shaker) or stages/strokes (tribometer)."""
+    n = log.n_rows
+    if log.kind == "shaker":
+        f = log.meta.get("frequency")
+        if f:
+            return np.floor((log.t - log.t[0]) * float(f)).astype(np.int64)
+        return _reversal_blocks(log.v, per=2)
+    if log.stage is not None:
+        return np.asarray(np.round(log.stage), dtype=np.int64)
+    return _reversal_blocks(log.v, per=max(2, int(np.ceil(_n_reversals(log.v) / 10))))
+
+
+def _n_reversals(v: np.ndarray) -> int:
+    s = np.sign(v)
+    s = s[s != 0]
+    return int(np.count_nonzero(np.diff(s)))
+
+
+def _reversal_blocks(v: np.ndarray, per: int) -> np.ndarray:
+    s = np.sign(v)
+    for i in range(1, len(s)):  # carry the sign through exact zeros
+        if s[i] == 0:
+            s[i] = s[i - 1]
+    rev = np.concatenate([[0], np.cumsum(np.diff(s) != 0)])
+    return (rev // per).astype(np.int64)
+
+
+def time_since_reversal(t: np.ndarray, v: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """Seconds since the velocity last changed sign (since the log start before the first)."""
+    out = np.empty_like(t)
+    for i in range(len(starts) - 1):
+        lo, hi = int(starts[i]), int(starts[i + 1])
+        s = np.sign(v[lo:hi])
+        flips = np.flatnonzero(np.diff(s) != 0) + 1
+        last = np.zeros(hi - lo, dtype=np.int64)
+        last[flips] = flips
+        last = np.maximum.accumulate(last)
+        tt = t[lo:hi]
+        out[lo:hi] = tt - tt[last]
+    return out
+
+
+def _stage_means(log: Log, target: str) -> dict[str, np.ndarray]:
+    if log.kind != "tribometer" or log.stage is None:
+        raise FitInputError(f"{log.path}: --stages needs a tribometer log with a stage column")
+    y_all = log.friction if target == "force" else log.mu
+    normal = log.normal if target == "force" else np.ones(log.n_rows)
+    starts = np.array([0, log.n_rows])
+    tsr = time_since_reversal(log.t, log.v, starts)
+    out = {k: [] for k in ("v", "y", "normal", "sem", "stage", "t")}
+    for st in np.unique(log.stage):
+        in_stage = log.stage == st
+        speed = np.abs(log.v[in_stage])
+        plateau = float(np.median(speed))
+        strokes = _reversal_blocks(log.v[in_stage], per=1)
+        n_strokes = max(1, int(strokes.max()) + 1)
+        stroke_time = (log.t[in_stage][-1] - log.t[in_stage][0]) / n_strokes
+        steady = (np.abs(speed - plateau) <= 0.05 * plateau) & (tsr[in_stage] >= 0.2 * stroke_time)
+        for direction in (1.0, -1.0):
+            sel = steady & (np.sign(log.v[in_stage]) == direction)
+            if np.count_nonzero(sel) < 3:
+                continue
+            yy = y_all[in_stage][sel]
+            out["v"].append(float(np.mean(log.v[in_stage][sel])))
+            out["y"].append(float(np.mean(yy)))
+            out["normal"].append(float(np.mean(normal[in_stage][sel])))
+            out["sem"].append(float(np.std(yy, ddof=1) / np.sqrt(len(yy))))
+            out["stage"].append(float(st))
+            out["t"].append(float(np.mean(log.t[in_stage][sel])))
+    if len(out["v"]) < 2:
+        raise FitInputError(f"{log.path}: fewer than two steady stage means (--stages)")
+    return {k: np.asarray(v) for k, v in out.items()}
+
+
+def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitData:
+    """Arrays for a (joint) fit of ``logs``.
+
+    Raises
+    ------
+    FitInputError
+        No logs, mixed force/coefficient targets, ``stages`` on logs without stages.
+    """
+    logs = list(logs)
+    if not logs:
+        raise FitInputError("no logs to fit")
+    target = _target_of(logs)
+    steady = stages or all(lg.kind == "curve" for lg in logs)
+    if any(lg.kind == "curve" for lg in logs) and not steady:
+        raise FitInputError("curve logs can only be fitted together with other curve logs or --stages")
+    segs, ys, ws, li, stg, blk = [], [], [], [], [], []
+    block_offset = 0
+    whole_log_blocks = len(logs) >= 3
+    for i, lg in enumerate(logs):
+        if stages and lg.kind == "tribometer":
+            m = _stage_means(lg, target)
+            segs.append((m["t"], m["v"], m["normal"]))
+            ys.append(m["y"])
+            sem = m["sem"]
+            ws.append(1.0 / np.maximum(sem, 1e-12 + 1e-3 * np.median(sem)))
+            stg.append(m["stage"])
+            b = np.round(m["stage"]).astype(np.int64)
+        elif lg.kind == "curve":
+            mu = lg.mu
+            segs.append((np.arange(lg.n_rows, dtype=float), lg.v, np.ones(lg.n_rows)))
+            ys.append(mu)
+            std = lg.columns.get("friction_coefficient_std")
+            cnt = lg.columns.get("n")
+            if std is not None:
+                sem = std / np.sqrt(cnt if cnt is not None else 1.0)
+                ws.append(1.0 / np.maximum(sem, 1e-12 + 1e-3 * np.median(sem)))
+            else:
+                ws.append(np.ones(lg.n_rows))
+            stg.append(np.zeros(lg.n_rows))
+            b = np.arange(lg.n_rows, dtype=np.int64)
+        else:
+            normal = lg.normal if target == "force" else np.ones(lg.n_rows)
+            segs.append((lg.t, lg.v, normal))
+            ys.append(lg.friction if target == "force" else lg.mu)
+            ws.append(np.ones(lg.n_rows))
+            stg.append(lg.stage if lg.stage is not None else np.zeros(lg.n_rows))
+            b = _cycle_blocks(lg)
+        n_i = len(ys[-1])
+        li.append(np.full(n_i, i, dtype=np.int64))
+        if whole_log_blocks:
+            b = np.zeros(n_i, dtype=np.int64)
+            blk.append(b + i)
+        else:
+            b = b - b.min()
+            blk.append(b + block_offset)
+            block_offset += int(b.max()) + 1
+    w = np.concatenate(ws)
+    w = w / np.mean(w)
+    series = Series.from_segments(segs, steady=steady)
+    return FitData(series, np.concatenate(ys).astype(float), w, target,
+                   "stages" if stages else ("curve" if steady else "raw"),
+                   np.concatenate(li), np.concatenate(stg).astype(float),
+                   np.concatenate(blk), tuple(logs))

@@ -1,0 +1,215 @@
+"""Friction terms with an internal state: rate_state (a level modifier), dahl and lugre.
+
+States are integrated along the sample sequence with steps that are exact for
+a velocity and a level held constant over the step (piecewise-constant input),
+so no step-size limit applies:
+
+- Dahl, with u = 1 - F/(L·s), s = sgn Δx, ξ = |Δx|:
+  du/dξ = -(sigma0/L)·|u|^alpha·sgn u, solved in closed form
+  (exponential for alpha = 1, power law otherwise).
+- LuGre bristle state z: dz/dx = 1 - sigma0·z·s/L, so
+  z -> z_ss + (z - z_ss)·exp(-sigma0·ξ/L) with z_ss = s·L/sigma0.
+- Rate-and-state aging law dθ/dt = 1 - |v|·θ/d_c:
+  θ -> θ·e^(-r) + Δt·(1 - e^(-r))/r with r = |v|·Δt/d_c.
+
+The sliding increment of a step is the trapezoid Δx = (v_{k-1} + v_k)·Δt/2; the
+level and the velocity are taken at the end of the step. A test compares every
+scheme with a fine ``solve_ivp`` integration.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from aotfit.models.base import ParamSpec, Term, register
+
+JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+#: reference velocity v* of the rate-and-state law [m/s]
+V_STAR = 1e-3
+
+
+# --------------------------------------------------------------------------- rate_state
+@njit(**JIT)
+def rate_state_theta_step(theta: float, speed: float, dt: float, d_c: float) -> float:
+    """Exact aging-law step for constant speed: θ·e^(-r) + Δt·(1-e^(-r))/r, r = |v|Δt/d_c [s]."""
+    r = speed * dt / d_c
+    if r < 1e-12:
+        return theta + dt
+    e = math.exp(-r)
+    return theta * e + dt * (1.0 - e) / r
+
+
+@njit(**JIT)
+def rate_state_kernel(speed: float, theta: float, a: float, b: float, d_c: float, v_star: float,
+                      v_floor: float) -> float:
+    """Rate-and-state increment of mu: a·ln(|v|/v*) + b·ln(v*·θ/d_c); |v| floored at v_floor."""
+    s = speed if speed > v_floor else v_floor
+    return a * math.log(s / v_star) + b * math.log(v_star * theta / d_c)
+
+
+def rate_state_ref(mu: np.ndarray, ctx, p: dict) -> np.ndarray:
+    a, b, d_c = p["a"], p["b"], p["d_c"]
+    speed = np.maximum(ctx.speed, ctx.v_eps)
+    out = np.array(mu, dtype=float)
+    if ctx.steady:  # steady state θ = d_c/|v|
+        return out + (a - b) * np.log(speed / V_STAR)
+    for lo, hi in ctx.segments():
+        theta = d_c / speed[lo]
+        for k in range(lo, hi):
+            if k > lo:
+                r = ctx.speed[k] * ctx.dt[k] / d_c
+                if r < 1e-12:
+                    theta = theta + ctx.dt[k]
+                else:
+                    theta = theta * np.exp(-r) + ctx.dt[k] * (1 - np.exp(-r)) / r
+            out[k] += a * np.log(speed[k] / V_STAR) + b * np.log(V_STAR * theta / d_c)
+    return out
+
+
+RATE_STATE = register(
+    Term(
+        name="rate_state",
+        role="modifier",
+        stage="mu",
+        params=(
+            ParamSpec("a", "-", 0.01, 0.0, 0.1, doc="direct-effect coefficient"),
+            ParamSpec("b", "-", 0.01, 0.0, 0.1, doc="evolution-effect coefficient"),
+            ParamSpec("d_c", "m", 1e-5, 1e-8, 1e-2, log=True, doc="characteristic slip distance"),
+        ),
+        reference=rate_state_ref,
+        kernels={"mu": rate_state_kernel, "theta_step": rate_state_theta_step},
+        builtin=True,
+        summary="mu -> mu + a·ln(v/v*) + b·ln(v*·θ/d_c), dθ/dt = 1 - |v|θ/d_c, v* = 1 mm/s",
+        needs="transients",
+        doc="Rate-and-state friction (Dieterich aging law): transients after velocity steps.",
+    )
+)
+
+
+# --------------------------------------------------------------------------- dahl
+@njit(**JIT)
+def dahl_step(force: float, level: float, dx: float, sigma0: float, alpha: float) -> float:
+    """Advance the Dahl force over a slip increment dx [m] at a constant level L [N].
+
+    dF/dx = sigma0·|1 - F/(L·s)|^alpha·sgn(1 - F/(L·s)), s = sgn dx; sigma0 [N/m].
+    """
+    if dx == 0.0 or level <= 0.0:
+        return force
+    s = 1.0 if dx > 0.0 else -1.0
+    ls = level * s
+    u = 1.0 - force / ls
+    xi = abs(dx) * sigma0 / level
+    if u == 0.0:
+        return force
+    au = abs(u)
+    if alpha == 1.0:
+        au = au * math.exp(-xi)
+    elif alpha < 1.0:
+        w = au ** (1.0 - alpha) - (1.0 - alpha) * xi
+        au = w ** (1.0 / (1.0 - alpha)) if w > 0.0 else 0.0
+    else:
+        w = au ** (1.0 - alpha) + (alpha - 1.0) * xi
+        au = w ** (1.0 / (1.0 - alpha))
+    u = au if u > 0.0 else -au
+    return ls * (1.0 - u)
+
+
+def _dahl_step_ref(force, level, dx, sigma0, alpha):
+    if dx == 0 or level <= 0:
+        return force
+    s = np.sign(dx)
+    u = 1.0 - force / (level * s)
+    xi = abs(dx) * sigma0 / level
+    if alpha == 1.0:
+        u_new = u * np.exp(-xi)
+    else:
+        # separable ODE: d(|u|^(1-alpha))/dxi = -(1-alpha)
+        w = abs(u) ** (1 - alpha) - (1 - alpha) * xi
+        mag = 0.0 if (alpha < 1 and w <= 0) or u == 0 else w ** (1 / (1 - alpha))
+        u_new = np.sign(u) * mag
+    return level * s * (1 - u_new)
+
+
+def dahl_ref(level: np.ndarray, ctx, p: dict) -> np.ndarray:
+    out = np.empty_like(level)
+    for lo, hi in ctx.segments():
+        force = level[lo] * ctx.direction[lo]
+        out[lo] = force
+        for k in range(lo + 1, hi):
+            force = _dahl_step_ref(force, level[k], ctx.dx[k], p["sigma0"], p["alpha"])
+            out[k] = force
+    return out
+
+
+DAHL = register(
+    Term(
+        name="dahl",
+        role="dynamics",
+        params=(
+            ParamSpec("sigma0", "N/m", 1e5, 1e1, 1e10, log=True, force_scaled=True,
+                      doc="pre-sliding stiffness at zero force"),
+            ParamSpec("alpha", "-", 1.0, 0.3, 3.0, doc="shape exponent of the hysteresis curve"),
+        ),
+        reference=dahl_ref,
+        kernels={"step": dahl_step},
+        builtin=True,
+        summary="dF/dx = sigma0·|1 - F/(L·sgn v)|^alpha·sgn(1 - F/(L·sgn v))",
+        needs="presliding",
+        doc="Dahl model: pre-sliding hysteresis near each reversal; L/sigma0 is the pre-sliding distance.",
+    )
+)
+
+
+# --------------------------------------------------------------------------- lugre
+@njit(**JIT)
+def lugre_step(z: float, level: float, dx: float, sigma0: float) -> float:
+    """Exact LuGre bristle update over slip dx at constant level: z_ss + (z - z_ss)·e^(-sigma0|dx|/L)."""
+    if dx == 0.0 or level <= 0.0:
+        return z
+    s = 1.0 if dx > 0.0 else -1.0
+    z_ss = s * level / sigma0
+    return z_ss + (z - z_ss) * math.exp(-sigma0 * abs(dx) / level)
+
+
+@njit(**JIT)
+def lugre_force(z: float, v: float, level: float, sigma0: float, sigma1: float) -> float:
+    """LuGre force sigma0·z + sigma1·dz/dt with dz/dt = v - sigma0·|v|·z/L [N]."""
+    zdot = v - sigma0 * abs(v) * z / level if level > 0.0 else 0.0
+    return sigma0 * z + sigma1 * zdot
+
+
+def lugre_ref(level: np.ndarray, ctx, p: dict) -> np.ndarray:
+    s0, s1 = p["sigma0"], p["sigma1"]
+    out = np.empty_like(level)
+    for lo, hi in ctx.segments():
+        z = level[lo] * ctx.direction[lo] / s0
+        for k in range(lo, hi):
+            if k > lo and ctx.dx[k] != 0 and level[k] > 0:
+                z_ss = np.sign(ctx.dx[k]) * level[k] / s0
+                z = z_ss + (z - z_ss) * np.exp(-s0 * abs(ctx.dx[k]) / level[k])
+            zdot = ctx.v[k] - s0 * abs(ctx.v[k]) * z / level[k] if level[k] > 0 else 0.0
+            out[k] = s0 * z + s1 * zdot
+    return out
+
+
+LUGRE = register(
+    Term(
+        name="lugre",
+        role="dynamics",
+        params=(
+            ParamSpec("sigma0", "N/m", 1e5, 1e1, 1e10, log=True, force_scaled=True,
+                      doc="bristle stiffness"),
+            ParamSpec("sigma1", "N·s/m", 0.0, 0.0, 1e5, force_scaled=True, doc="bristle damping"),
+        ),
+        reference=lugre_ref,
+        kernels={"step": lugre_step, "force": lugre_force},
+        builtin=True,
+        summary="dz/dt = v - sigma0·|v|·z/L, F = sigma0·z + sigma1·dz/dt",
+        needs="presliding",
+        doc="LuGre model: bristle deflection z with stiffness sigma0 and damping sigma1.",
+    )
+)

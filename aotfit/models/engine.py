@@ -1,0 +1,294 @@
+"""Evaluation of a composed friction model on a sample sequence.
+
+For every sample k of every segment (one segment per log; states restart at a
+segment's first sample, and t is the time since that sample)::
+
+    speed  = |v_k|
+    mu     = level(speed) [+ d_mu·exp(-t/tau)] [+ a·ln(speed/v*) + b·ln(v*·θ/d_c)]
+    Neff   = |N_k|  or  N_ref·(|N_k|/N_ref)^beta
+    d      = v/sqrt(v² + v_eps²) (static model)   or   sgn v (dynamic model)
+    L      = mu·Neff·(1 + k_asym·d)
+    F      = L·d   |   Dahl step of F over Δx_k   |   sigma0·z + sigma1·dz/dt (LuGre)
+    F      = F + c_v·v + f0
+
+``v_eps`` is the velocity resolution of the data (see
+:func:`velocity_resolution`): the sign of a static model is smoothed over no
+more than the velocity scale the data can resolve. In *steady* mode (curve logs
+and per-stage means) the dynamics are at their steady state, F = L·sgn v and
+θ = d_c/|v|.
+
+Two implementations exist: the fused numba kernel :func:`forward` (and
+:func:`sse_batch`, parallel over PSO particles), and :func:`forward_reference`,
+which chains the numpy references of the terms. They agree to round-off; a
+contract test checks it for every term.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from aotfit.models.dynamic import (
+    V_STAR,
+    dahl_step,
+    lugre_force,
+    lugre_step,
+    rate_state_kernel,
+    rate_state_theta_step,
+)
+from aotfit.models.static import (
+    asymmetry_kernel,
+    drift_kernel,
+    load_exponent_kernel,
+    smooth_sign,
+    stribeck_kernel,
+)
+
+# slots of the parameter index table
+SLOTS = ("mu_c", "mu_s", "v_s", "delta", "k_asym", "d_mu", "tau", "beta", "a", "b", "d_c",
+         "sigma0", "alpha", "sigma1", "c_v", "f0")
+(MU_C, MU_S, V_S, DELTA, K_ASYM, D_MU, TAU, BETA, A, B, D_C, SIGMA0, ALPHA, SIGMA1, C_V,
+ F0) = range(len(SLOTS))
+# entries of the plan vector
+P_LEVEL, P_ASYM, P_DRIFT, P_LOAD, P_RS, P_DYN, P_VISC, P_OFFSET, P_STEADY = range(9)
+LEVEL_IDS = {"coulomb": 0, "stribeck": 1}
+DYN_IDS = {"dahl": 1, "lugre": 2}
+FLAG_TERMS = {"asymmetry": P_ASYM, "drift": P_DRIFT, "load_exponent": P_LOAD,
+              "rate_state": P_RS, "viscous": P_VISC, "offset": P_OFFSET}
+
+
+@dataclass(frozen=True, eq=False)
+class Series:
+    """Input of a model evaluation (SI arrays of equal length).
+
+    Attributes
+    ----------
+    t : time since the segment's first sample [s]
+    dt : time step to the previous sample, 0 at a segment's first sample [s]
+    v : sliding velocity [m/s]
+    dx : slip increment of the step, trapezoid (v_{k-1}+v_k)·dt/2 [m]
+    normal : normal force [N] (ones for coefficient targets)
+    starts : segment boundaries, ``starts[i]:starts[i+1]`` (last entry = length)
+    v_eps : velocity resolution used to smooth a static model's sign [m/s]
+    n_ref : reference normal force of ``load_exponent`` [N]
+    steady : evaluate the steady state (curves, per-stage means)
+    """
+
+    t: np.ndarray
+    dt: np.ndarray
+    v: np.ndarray
+    dx: np.ndarray
+    normal: np.ndarray
+    starts: np.ndarray
+    v_eps: float
+    n_ref: float = 1.0
+    steady: bool = False
+
+    @classmethod
+    def from_segments(cls, segments, *, v_eps: float | None = None, n_ref: float | None = None,
+                      steady: bool = False) -> "Series":
+        """Build from ``[(t, v, normal), ...]``, one tuple per log."""
+        ts, dts, vs, dxs, ns, starts = [], [], [], [], [], [0]
+        for t, v, normal in segments:
+            t = np.asarray(t, dtype=float)
+            v = np.asarray(v, dtype=float)
+            t_rel = t - t[0]
+            dt = np.diff(t_rel, prepend=t_rel[0])
+            dx = np.zeros_like(v)
+            dx[1:] = 0.5 * (v[1:] + v[:-1]) * dt[1:]
+            ts.append(t_rel)
+            dts.append(dt)
+            vs.append(v)
+            dxs.append(dx)
+            ns.append(np.broadcast_to(np.asarray(normal, dtype=float), v.shape).copy())
+            starts.append(starts[-1] + len(v))
+        v_all = np.concatenate(vs)
+        n_all = np.concatenate(ns)
+        if v_eps is None:
+            v_eps = velocity_resolution(v_all)
+        if n_ref is None:
+            nz = np.abs(n_all[n_all != 0])
+            n_ref = float(np.median(nz)) if nz.size else 1.0
+        return cls(np.concatenate(ts), np.concatenate(dts), v_all, np.concatenate(dxs), n_all,
+                   np.asarray(starts, dtype=np.int64), float(v_eps), float(n_ref), steady)
+
+    def __len__(self) -> int:
+        return len(self.v)
+
+    def segments(self):
+        """Yield ``(lo, hi)`` index pairs of the segments."""
+        for i in range(len(self.starts) - 1):
+            yield int(self.starts[i]), int(self.starts[i + 1])
+
+    def subset(self, mask: np.ndarray) -> "Series":
+        """Samples where ``mask`` holds, cut into new segments at every gap.
+
+        Used for cross-validation folds (whole stages or cycles held out): a
+        state restarts after every removed block, as it would in a fresh test.
+        """
+        idx = np.flatnonzero(mask)
+        seg_of = np.searchsorted(self.starts, idx, side="right") - 1
+        brk = np.flatnonzero((np.diff(idx) != 1) | (np.diff(seg_of) != 0)) + 1
+        starts = np.concatenate([[0], brk, [len(idx)]]).astype(np.int64)
+        t = self.t[idx].copy()
+        dt = self.dt[idx].copy()
+        dx = self.dx[idx].copy()
+        for lo in starts[:-1]:  # t keeps the test time (drift depends on it)
+            dt[lo] = 0.0
+            dx[lo] = 0.0
+        return Series(t, dt, self.v[idx].copy(), dx, self.normal[idx].copy(), starts,
+                      self.v_eps, self.n_ref, self.steady)
+
+
+def velocity_resolution(v: np.ndarray) -> float:
+    """Velocity scale the data resolve [m/s], used to smooth a static model's sign.
+
+    The rule: the larger of (i) the sample-to-sample noise of v, estimated
+    robustly from second differences (σ ≈ 1.4826·MAD(Δ²v)/√6 for white noise),
+    and (ii) 1e-4 of the largest speed (the resolution of a typical 16-bit
+    velocity channel), never below 1e-9 m/s.
+    """
+    v = np.asarray(v, dtype=float)
+    vmax = float(np.max(np.abs(v))) if v.size else 0.0
+    noise = 0.0
+    if v.size > 4:
+        d2 = np.diff(v, 2)
+        noise = 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / np.sqrt(6.0)
+    return max(noise, 1e-4 * vmax, 1e-9)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def forward(plan, ix, p, t, dt, v, dx, normal, starts, consts, out):
+    """Fused numba evaluation of a built-in model; writes the friction force into ``out``."""
+    v_eps = consts[0]
+    n_ref = consts[1]
+    v_star = consts[2]
+    level_id = plan[P_LEVEL]
+    dyn = plan[P_DYN]
+    steady = plan[P_STEADY] == 1
+    mu_c = p[ix[MU_C]]
+    nseg = starts.shape[0] - 1
+    for sgi in range(nseg):
+        lo = starts[sgi]
+        hi = starts[sgi + 1]
+        theta = 0.0
+        force = 0.0
+        z = 0.0
+        for k in range(lo, hi):
+            vk = v[k]
+            speed = abs(vk)
+            if level_id == 1:
+                mu = stribeck_kernel(speed, mu_c, p[ix[MU_S]], p[ix[V_S]], p[ix[DELTA]])
+            else:
+                mu = mu_c
+            if plan[P_DRIFT] == 1:
+                mu += drift_kernel(t[k], p[ix[D_MU]], p[ix[TAU]])
+            if plan[P_RS] == 1:
+                d_c = p[ix[D_C]]
+                sp = speed if speed > v_eps else v_eps
+                if steady:
+                    theta = d_c / sp
+                elif k == lo:
+                    theta = d_c / sp
+                else:
+                    theta = rate_state_theta_step(theta, speed, dt[k], d_c)
+                mu += rate_state_kernel(speed, theta, p[ix[A]], p[ix[B]], d_c, v_star, v_eps)
+            if plan[P_LOAD] == 1:
+                neff = load_exponent_kernel(normal[k], p[ix[BETA]], n_ref)
+            else:
+                neff = abs(normal[k])
+            if dyn == 0 and not steady:
+                d = smooth_sign(vk, v_eps)
+            else:
+                d = 1.0 if vk > 0.0 else (-1.0 if vk < 0.0 else 0.0)
+            level = mu * neff
+            if plan[P_ASYM] == 1:
+                level *= asymmetry_kernel(d, p[ix[K_ASYM]])
+            if dyn == 0 or steady:
+                f = level * d
+            elif dyn == 1:
+                if k == lo:
+                    force = level * d
+                else:
+                    force = dahl_step(force, level, dx[k], p[ix[SIGMA0]], p[ix[ALPHA]])
+                f = force
+            else:
+                s0 = p[ix[SIGMA0]]
+                if k == lo:
+                    z = level * d / s0
+                else:
+                    z = lugre_step(z, level, dx[k], s0)
+                f = lugre_force(z, vk, level, s0, p[ix[SIGMA1]])
+            if plan[P_VISC] == 1:
+                f += p[ix[C_V]] * vk
+            if plan[P_OFFSET] == 1:
+                f += p[ix[F0]]
+            out[k] = f
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def sse_batch(plan, ix, P, t, dt, v, dx, normal, starts, consts, y, w, out):
+    """Weighted sum of squared residuals for every row (particle) of ``P``; inf when not finite."""
+    n = v.shape[0]
+    for i in prange(P.shape[0]):
+        buf = np.empty(n)
+        forward(plan, ix, P[i], t, dt, v, dx, normal, starts, consts, buf)
+        s = 0.0
+        for k in range(n):
+            r = w[k] * (buf[k] - y[k])
+            s += r * r
+        out[i] = s if np.isfinite(s) else np.inf
+
+
+class Context:
+    """What the numpy references see: the series plus derived per-sample arrays."""
+
+    def __init__(self, series: Series, dynamic: bool):
+        self.series = series
+        self.t = series.t
+        self.dt = series.dt
+        self.v = series.v
+        self.dx = series.dx
+        self.normal = series.normal
+        self.speed = np.abs(series.v)
+        self.v_eps = series.v_eps
+        self.n_ref = series.n_ref
+        self.v_star = V_STAR
+        self.steady = series.steady
+        if dynamic or series.steady:
+            self.direction = np.sign(series.v)
+        else:
+            self.direction = series.v / np.sqrt(series.v**2 + series.v_eps**2)
+
+    def segments(self):
+        return self.series.segments()
+
+
+def forward_reference(terms, values: dict, series: Series) -> np.ndarray:
+    """Numpy reference of the pipeline in the module docstring, term by term."""
+    level_t = next(tm for tm in terms if tm.role == "level")
+    dyn_t = next((tm for tm in terms if tm.role == "dynamics"), None)
+    ctx = Context(series, dynamic=dyn_t is not None)
+    mods = [tm for tm in terms if tm.role == "modifier"]
+    mu = level_t.reference(ctx.speed, values)
+    for tm in mods:
+        if tm.stage == "mu":
+            mu = tm.reference(mu, ctx, values)
+    neff = np.abs(series.normal)
+    for tm in mods:
+        if tm.stage == "normal":
+            neff = tm.reference(series.normal, ctx, values)
+    level = mu * neff
+    for tm in mods:
+        if tm.stage == "level":
+            level = tm.reference(level, ctx, values)
+    if dyn_t is None or series.steady:
+        force = level * ctx.direction
+    else:
+        force = dyn_t.reference(level, ctx, values)
+    for tm in terms:
+        if tm.role == "additive":
+            force = force + tm.reference(ctx, values)
+    return np.asarray(force, dtype=float)

@@ -1,0 +1,148 @@
+"""Synthetic lab logs from any model spec and parameter values: the truth generator.
+
+Three protocols, each returning an :class:`aotfit.logs.Log` (write it with
+:func:`write`):
+
+- :func:`tribometer`: linear reciprocating test, velocity-stepped. Within a stage
+  the velocity is a smoothed square wave, v(t) = V·g(sin ωt) with
+  g(s) = s·√(1+ε²)/√(s²+ε²), so each reversal is a smooth zero crossing lasting
+  about ε/π of a stroke pair; ω = π·V/stroke makes each stroke ``stroke`` long.
+- :func:`shaker`: relative slip x(t) = v_d·t + A·sin(2πft) (drive + vibration).
+- :func:`curve`: per-stage steady friction coefficients.
+
+Noise is Gaussian, seeded, with a standard deviation given as a fraction of the
+RMS of the noise-free friction force (``noise=0.005`` is 0.5 % of the level).
+The normal force channel gets noise of ``normal_noise`` relative.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from aotfit.logs import Log, format_log
+from aotfit.models import Series, parse_spec
+
+#: the tribometer's 13 velocity stages [mm/s]
+DEFAULT_STAGES_MM_S = (0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0)
+
+
+def _truth(model, params, t, v, normal, steady=False, v_eps=None):
+    model = parse_spec(model)
+    series = Series.from_segments([(t, v, normal)], steady=steady, v_eps=v_eps)
+    return model.evaluate(model.vector(dict(params)), series)
+
+
+def _noisy(rng, clean, noise):
+    scale = noise * float(np.sqrt(np.mean(clean**2)))
+    return clean + rng.normal(0.0, scale, size=clean.shape) if noise > 0 else clean.copy()
+
+
+def tribometer(model: str, params: Mapping[str, float], *,
+               velocities_mm_s: Sequence[float] = DEFAULT_STAGES_MM_S,
+               stage_duration: float = 180.0, rate: float = 20.0, stroke: float = 5e-3,
+               normal_load: float | Sequence[float] = 40.0, reversal: float = 0.1,
+               noise: float = 0.005, normal_noise: float = 0.001, seed: int = 0,
+               meta: Mapping[str, object] | None = None,
+               include_position: bool = True) -> Log:
+    """A velocity-stepped reciprocating tribometer log.
+
+    Parameters
+    ----------
+    model, params : spec string and parameter values (SI) of the truth.
+    velocities_mm_s : stage sliding speeds [mm/s].
+    stage_duration : seconds per stage. rate : sampling rate [Hz].
+    stroke : stroke length [m]. normal_load : [N]; a sequence gives one load per stage.
+    reversal : ε of the reversal smoothing (fraction of a stroke spent reversing ≈ ε/π).
+    noise, normal_noise : relative noise of the friction and normal force channels.
+    """
+    rng = np.random.default_rng(seed)
+    n_stage = int(round(stage_duration * rate))
+    loads = np.broadcast_to(np.asarray(normal_load, dtype=float), (len(velocities_mm_s),))
+    ts, vs, ns, st = [], [], [], []
+    for i, vmm in enumerate(velocities_mm_s):
+        V = vmm * 1e-3
+        tau = np.arange(n_stage) / rate
+        omega = np.pi * V / stroke
+        s = np.sin(omega * tau)
+        vs.append(V * s * np.sqrt(1 + reversal**2) / np.sqrt(s**2 + reversal**2))
+        ts.append(tau + i * stage_duration)
+        ns.append(np.full(n_stage, loads[i]))
+        st.append(np.full(n_stage, i + 1.0))
+    t = np.concatenate(ts)
+    v = np.concatenate(vs)
+    normal = np.concatenate(ns)
+    force = _truth(model, params, t, v, normal)
+    columns = {
+        "time": t,
+        "velocity": v,
+        "normal_force": normal * (1 + normal_noise * rng.standard_normal(len(t))),
+        "friction_force": _noisy(rng, force, noise),
+        "stage": np.concatenate(st),
+    }
+    if include_position:
+        x = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+        columns = {"time": t, "position": x, **{k: c for k, c in columns.items() if k != "time"}}
+    md = {"kind": "tribometer", "normal_load": float(np.mean(loads))}
+    md.update(meta or {})
+    return Log.from_arrays("tribometer", columns, meta=md)
+
+
+def shaker(model: str, params: Mapping[str, float], *, frequency: float = 10.0,
+           amplitude: float = 2e-4, drive_velocity: float = 0.0, duration: float = 3.0,
+           rate: float = 2000.0, normal_load: float = 40.0, noise: float = 0.005,
+           normal_noise: float = 0.001, seed: int = 0,
+           meta: Mapping[str, object] | None = None) -> Log:
+    """A shaker-rig log: sinusoidal slip of amplitude A [m] at f [Hz] on a drive v_d [m/s]."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(round(duration * rate))) / rate
+    w = 2 * np.pi * frequency
+    x = drive_velocity * t + amplitude * np.sin(w * t)
+    v = drive_velocity + amplitude * w * np.cos(w * t)
+    normal = np.full_like(t, normal_load)
+    force = _truth(model, params, t, v, normal)
+    columns = {
+        "time": t,
+        "displacement": x,
+        "velocity": v,
+        "normal_force": normal * (1 + normal_noise * rng.standard_normal(len(t))),
+        "friction_force": _noisy(rng, force, noise),
+    }
+    md = {"kind": "shaker", "normal_load": normal_load, "frequency": frequency,
+          "amplitude": amplitude, "drive_velocity": drive_velocity,
+          }
+    md.update(meta or {})
+    return Log.from_arrays("shaker", columns, meta=md)
+
+
+def curve(model: str, params: Mapping[str, float], *,
+          velocities_mm_s: Sequence[float] = DEFAULT_STAGES_MM_S, both_directions: bool = True,
+          noise: float = 0.005, n_per_stage: int = 100, seed: int = 0,
+          meta: Mapping[str, object] | None = None) -> Log:
+    """Per-stage steady friction coefficients mu(v) with a standard deviation column."""
+    rng = np.random.default_rng(seed)
+    v = np.asarray(velocities_mm_s, dtype=float) * 1e-3
+    if both_directions:
+        v = np.concatenate([v, -v])
+    t = np.arange(len(v), dtype=float)
+    mu = _truth(model, params, t, v, np.ones_like(v), steady=True)
+    sem = noise * float(np.sqrt(np.mean(mu**2)))
+    columns = {
+        "velocity": v,
+        "friction_coefficient": mu + rng.normal(0.0, sem, size=mu.shape),
+        "friction_coefficient_std": np.full_like(v, sem * np.sqrt(n_per_stage)),
+        "n": np.full_like(v, float(n_per_stage)),
+    }
+    md = {"kind": "curve"}
+    md.update(meta or {})
+    return Log.from_arrays("curve", columns, meta=md)
+
+
+def write(log: Log, path: str | Path, **kwargs) -> Path:
+    """Write a log as CSV (see :func:`aotfit.logs.format_log` for the options)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(format_log(log, **kwargs), encoding="utf-8")
+    return path
