@@ -145,10 +145,10 @@ class _Space:
         self.box_lo, self.box_hi = lo, hi
 
     def from_unit(self, U: np.ndarray) -> np.ndarray:
-        lin = self.box_lo + U * (self.box_hi - self.box_lo)
-        with np.errstate(divide="ignore"):
-            lg = np.exp(np.log(self.box_lo) + U * (np.log(self.box_hi) - np.log(self.box_lo)))
-        return np.where(self.log, lg, lin)
+        lo = np.where(self.log, self.box_lo, 1.0)
+        hi = np.where(self.log, self.box_hi, 1.0)
+        lg = np.exp(np.log(lo) + U * (np.log(hi) - np.log(lo)))
+        return np.where(self.log, lg, self.box_lo + U * (self.box_hi - self.box_lo))
 
 
 @contextmanager

@@ -84,6 +84,7 @@ class ParamSpec:
             "lower": self.lower,
             "upper": self.upper,
             "log": self.log,
+            "force_scaled": self.force_scaled,
             "doc": self.doc,
         }
 

@@ -1,0 +1,217 @@
+"""Contract tests of the friction-model library: every term, kernel = reference."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from aotfit.errors import ModelSpecError
+from aotfit.models import Series, all_terms, parse_spec
+from aotfit.models import dynamic, static
+from aotfit.models.base import ParamSpec, Term, register
+
+BUILTIN = [t.name for t in all_terms() if t.builtin]
+
+
+def _random_values(model, rng):
+    vals = {}
+    for p in model.param_specs:
+        if p.log:
+            vals[p.name] = float(np.exp(rng.uniform(np.log(p.lower), np.log(p.upper))))
+        else:
+            vals[p.name] = float(rng.uniform(p.lower, p.upper))
+    return vals
+
+
+def _series(rng, n=3000, segments=2, varying_load=True):
+    segs = []
+    for i in range(segments):
+        t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, n))
+        v = 4e-3 * np.sin(2 * np.pi * (0.7 + i) * t) + 1e-3 * rng.standard_normal(n) * 0.05
+        normal = 40.0 + (10.0 * np.sin(t) if varying_load else 0.0)
+        segs.append((t, v, normal))
+    return Series.from_segments(segs)
+
+
+def _spec_with(term):
+    if term.role == "level":
+        return term.name
+    if term.role == "dynamics":
+        return f"stribeck+{term.name}"
+    return f"stribeck+{term.name}"
+
+
+class TestEveryTerm:
+    """The shared contract each built-in term must meet."""
+
+    @pytest.mark.parametrize("name", BUILTIN)
+    def test_kernel_engine_equals_numpy_reference(self, name, rng):
+        term = next(t for t in all_terms() if t.name == name)
+        model = parse_spec(_spec_with(term))
+        series = _series(rng)
+        for _ in range(5):
+            vals = _random_values(model, rng)
+            fast = model.evaluate(vals, series)
+            ref = model.evaluate_reference(vals, series)
+            scale = max(np.max(np.abs(ref)), 1e-300)
+            assert np.max(np.abs(fast - ref)) <= 1e-9 * scale, (name, vals)
+
+    @pytest.mark.parametrize("name", BUILTIN)
+    def test_params_documented_and_json_round_trip(self, name):
+        term = next(t for t in all_terms() if t.name == name)
+        assert term.summary and term.doc
+        for p in term.params:
+            assert p.unit and p.doc and p.lower <= p.default <= p.upper
+            back = json.loads(json.dumps(p.to_dict()))
+            assert ParamSpec(**back) == p
+
+    @pytest.mark.parametrize("name", ["coulomb", "stribeck", "viscous", "load_exponent", "drift"])
+    def test_static_odd_in_velocity(self, name, rng):
+        model = parse_spec(_spec_with(next(t for t in all_terms() if t.name == name)))
+        vals = _random_values(model, rng)
+        t = np.linspace(0, 10, 500)
+        v = np.linspace(-5e-3, 5e-3, 500)
+        f_pos = model.evaluate(vals, Series.from_segments([(t, v, 40.0)], v_eps=1e-6))
+        f_neg = model.evaluate(vals, Series.from_segments([(t, -v, 40.0)], v_eps=1e-6))
+        np.testing.assert_allclose(f_pos, -f_neg, rtol=1e-12, atol=1e-12)
+
+    @pytest.mark.parametrize("name", ["coulomb", "stribeck", "asymmetry", "drift", "dahl", "lugre"])
+    def test_bounded_by_level(self, name, rng):
+        """|F| never exceeds the largest level the parameters allow (no additive terms)."""
+        model = parse_spec(_spec_with(next(t for t in all_terms() if t.name == name)))
+        series = _series(rng, varying_load=False)
+        for _ in range(5):
+            vals = _random_values(model, rng)
+            if "sigma1" in vals:
+                vals["sigma1"] = 0.0
+            f = model.evaluate(vals, series)
+            mu_max = max(vals.get("mu_s", 0), vals["mu_c"]) + abs(vals.get("d_mu", 0))
+            bound = mu_max * 50.0 * (1 + abs(vals.get("k_asym", 0)))
+            assert np.all(np.abs(f) <= bound * (1 + 1e-9))
+
+
+def test_scalar_kernels_equal_references(rng):
+    speed = np.abs(rng.normal(0, 5e-3, 200))
+    for s in speed:
+        assert static.stribeck_kernel(s, 0.2, 0.35, 1e-3, 1.3) == pytest.approx(
+            static.stribeck_ref(np.array([s]), dict(mu_c=0.2, mu_s=0.35, v_s=1e-3, delta=1.3))[0],
+            rel=1e-13)
+    for alpha in (0.5, 1.0, 2.2):
+        for _ in range(50):
+            f, lvl, dx = rng.uniform(-10, 10), rng.uniform(1, 10), rng.normal(0, 1e-4)
+            assert dynamic.dahl_step(f, lvl, dx, 1e5, alpha) == pytest.approx(
+                dynamic._dahl_step_ref(f, lvl, dx, 1e5, alpha), rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("alpha", [0.6, 1.0, 1.8])
+def test_dahl_scheme_matches_fine_ode_integration(alpha):
+    """The exact-per-step Dahl update agrees with solve_ivp on the continuous ODE."""
+    f_hz, amp, sigma0, lvl = 5.0, 1e-4, 3e5, 8.0
+    t = np.linspace(0, 0.6, 1201)
+    v = amp * 2 * np.pi * f_hz * np.cos(2 * np.pi * f_hz * t)
+    model = parse_spec("coulomb+dahl")
+    vals = dict(mu_c=lvl / 40.0, sigma0=sigma0, alpha=alpha)
+    ours = model.evaluate(vals, Series.from_segments([(t, v, 40.0)]))
+
+    def rhs(tt, y):
+        vv = amp * 2 * np.pi * f_hz * np.cos(2 * np.pi * f_hz * tt)
+        u = 1 - y[0] / (lvl * np.sign(vv)) if vv != 0 else 0.0
+        return [sigma0 * abs(u) ** alpha * np.sign(u) * vv]
+
+    sol = solve_ivp(rhs, (0, t[-1]), [lvl], t_eval=t, rtol=1e-10, atol=1e-10, max_step=1e-4)
+    err = np.max(np.abs(ours - sol.y[0])) / lvl
+    assert err < 2e-3, f"Dahl step vs solve_ivp: max error {err:.2e} of the level"
+
+
+def test_lugre_and_aging_law_match_fine_integration():
+    t = np.linspace(0, 2.0, 4001)
+    v = 2e-3 * np.sin(2 * np.pi * 1.0 * t)
+    model = parse_spec("coulomb+rate_state+lugre")
+    vals = dict(mu_c=0.3, a=0.01, b=0.015, d_c=2e-5, sigma0=2e4, sigma1=0.0)
+    series = Series.from_segments([(t, v, 40.0)])
+    ours = model.evaluate(vals, series)
+
+    v_eps = series.v_eps
+
+    def vel(tt):
+        return 2e-3 * np.sin(2 * np.pi * tt)
+
+    def rhs(tt, y):
+        z, theta = y
+        vv = vel(tt)
+        sp = max(abs(vv), v_eps)
+        mu = 0.3 + 0.01 * np.log(sp / 1e-3) + 0.015 * np.log(1e-3 * theta / 2e-5)
+        lvl = mu * 40.0
+        return [vv - 2e4 * abs(vv) * z / lvl, 1 - abs(vv) * theta / 2e-5]
+
+    theta0 = 2e-5 / max(abs(v[0]), v_eps)
+    mu0 = 0.3 + 0.01 * np.log(max(abs(v[0]), v_eps) / 1e-3) + 0.015 * np.log(1e-3 * theta0 / 2e-5)
+    sol = solve_ivp(rhs, (0, t[-1]), [0.0 * mu0, theta0], t_eval=t, method="LSODA",
+                    rtol=1e-9, atol=[1e-12, 1e-9], max_step=2e-4)
+    ref = 2e4 * sol.y[0]
+    err = np.max(np.abs(ours[200:] - ref[200:])) / 12.0
+    assert err < 1e-2, f"LuGre+aging vs LSODA: max error {err:.2e} of the level"
+
+
+class TestSpecGrammar:
+    def test_canonical_order_and_implied_coulomb(self):
+        assert parse_spec("viscous + stribeck").spec == "stribeck+viscous"
+        assert parse_spec("dahl").spec == "coulomb+dahl"
+        assert parse_spec("OFFSET+Coulomb").spec == "coulomb+offset"
+
+    @pytest.mark.parametrize("bad,msg", [
+        ("", "empty"),
+        ("stribeck+", "empty term"),
+        ("stribeck+coulomb", "one level"),
+        ("dahl+lugre", "one dynamics"),
+        ("viscous+viscous", "twice"),
+        ("frobnicate", "unknown term"),
+        ("stribeck*viscous", "not a term name"),
+        ("__import__('os')", "not a term name"),
+    ])
+    def test_bad_specs(self, bad, msg):
+        with pytest.raises(ModelSpecError, match=msg):
+            parse_spec(bad)
+
+    def test_plus_replaces_level_and_dynamics(self):
+        m = parse_spec("coulomb+dahl+viscous")
+        assert m.plus("stribeck").spec == "stribeck+dahl+viscous"
+        assert m.plus("lugre").spec == "coulomb+lugre+viscous"
+        assert m.plus("offset").spec == "coulomb+dahl+viscous+offset"
+
+
+def test_user_term_registers_and_evaluates(tmp_path, rng):
+    path = tmp_path / "my_terms.py"
+    path.write_text(
+        "import numpy as np\n"
+        "from aotfit.models import Term, ParamSpec\n"
+        "def ref(ctx, p):\n"
+        "    return p['c_q'] * ctx.v * np.abs(ctx.v)\n"
+        "QUADRATIC = Term(name='quadratic_drag', role='additive',\n"
+        "    params=(ParamSpec('c_q', 'N·s²/m²', 0.0, 0.0, 1e7, force_scaled=True, doc='drag'),),\n"
+        "    reference=ref, summary='F -> F + c_q·v·|v|', doc='quadratic drag')\n"
+    )
+    from aotfit.models import load_user_terms
+
+    (term,) = load_user_terms(path)
+    model = parse_spec("stribeck+quadratic_drag")
+    assert not model.builtin
+    series = _series(rng)
+    vals = dict(mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0, c_q=1e5)
+    f = model.evaluate(vals, series)
+    f0 = parse_spec("stribeck").evaluate({k: vals[k] for k in ("mu_c", "mu_s", "v_s", "delta")},
+                                         series)
+    np.testing.assert_allclose(f - f0, 1e5 * series.v * np.abs(series.v), rtol=1e-10, atol=1e-12)
+    # sse_batch works on the numpy path too
+    P = np.array([model.vector(vals)] * 3)
+    sse = model.sse_batch(P, series, f, np.ones_like(f))
+    np.testing.assert_allclose(sse, 0.0, atol=1e-18)
+
+
+def test_builtin_names_cannot_be_taken():
+    t = Term(name="stribeck", role="additive", params=(), reference=lambda ctx, p: 0 * ctx.v)
+    with pytest.raises(ModelSpecError, match="already registered"):
+        register(t)
