@@ -248,11 +248,52 @@ def _lsq(model, data, space, start, max_nfev):
     out = lmfit.minimize(residual, params, method="least_squares", max_nfev=max_nfev,
                          x_scale="jac")
     x = to_values(out.params)
-    cov = None
-    if out.covar is not None and np.all(np.isfinite(out.covar)):
-        jac = np.where(logmask, x * math.log(10.0), 1.0)  # d value / d internal
-        cov = out.covar * np.outer(jac, jac)
-    return x, cov, bool(out.success), str(out.message), int(out.nfev)
+    internal = np.array([out.params[p.name].value for p in space.specs])
+    r0 = residual(out.params)
+    cov_internal, n_jac = _covariance(lambda z: residual(_with(out.params, space.specs, z)),
+                                      internal, r0, space)
+    jac = np.where(logmask, x * math.log(10.0), 1.0)  # d value / d internal
+    cov = cov_internal * np.outer(jac, jac)
+    return x, cov, bool(out.success), str(out.message), int(out.nfev) + n_jac
+
+
+def _with(params, specs, z):
+    pars = params.copy()
+    for p, val in zip(specs, z):
+        pars[p.name].value = float(val)
+    return pars
+
+
+def _covariance(fun, z, r0, space):
+    """Covariance of the internal variables, s²·(JᵀJ)⁻¹, with a central-difference Jacobian.
+
+    Directions the data do not constrain (singular values below 1e-9 of the
+    largest) make the variance of every parameter taking part in them
+    infinite, so that they are reported as not identifiable; the others come
+    from the pseudo-inverse.
+    """
+    k, n = len(z), len(r0)
+    lo = np.where(space.log, np.log10(np.where(space.log, space.lower, 1.0)), space.lower)
+    hi = np.where(space.log, np.log10(np.where(space.log, space.upper, 1.0)), space.upper)
+    J = np.empty((n, k))
+    for i in range(k):
+        h = 1e-6 * max(abs(z[i]), 1e-3 * (hi[i] - lo[i]), 1e-12)
+        zp, zm = z.copy(), z.copy()
+        zp[i] = min(z[i] + h, hi[i])
+        zm[i] = max(z[i] - h, lo[i])
+        J[:, i] = (fun(zp) - fun(zm)) / (zp[i] - zm[i])
+    dof = max(n - k, 1)
+    s2 = float(np.dot(r0, r0)) / dof
+    U, sv, Vt = np.linalg.svd(J, full_matrices=False)
+    keep = sv > 1e-9 * (sv[0] if sv.size and sv[0] > 0 else 1.0)
+    inv = (Vt[keep].T / sv[keep] ** 2) @ Vt[keep]
+    cov = s2 * inv
+    if not np.all(keep):
+        null = np.any(np.abs(Vt[~keep]) > 1e-3, axis=0)
+        cov[null, :] = np.nan
+        cov[:, null] = np.nan
+        cov[null, null] = np.inf
+    return cov, 2 * k
 
 
 # ---------------------------------------------------------------------------- metrics/warnings
@@ -367,9 +408,9 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
     stderr = [None] * model.k
     corr = None
     if cov is not None:
-        d = np.sqrt(np.clip(np.diag(cov), 0, None))
-        stderr = [float(s) if math.isfinite(s) else None for s in d]
         with np.errstate(all="ignore"):
+            d = np.sqrt(np.clip(np.diag(cov), 0, None))
+            stderr = [float(s) if math.isfinite(s) else None for s in d]
             corr = cov / np.outer(d, d)
     unit_target = data.target
     params = {p.name: ParamValue(float(x[i]), stderr[i], p.unit_for(unit_target))
