@@ -1,0 +1,12 @@
+"""Shared pytest fixtures for aotkit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    """A seeded random generator, so every test run sees the same numbers."""
+    return np.random.default_rng(20240611)
