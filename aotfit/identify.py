@@ -17,7 +17,9 @@ Methods (chosen by name from :data:`METHODS`):
     lmfit's bounded trust-region least squares (scipy ``least_squares``) on
     all samples, from the PSO best or from a data-based guess; log-scaled
     parameters are refined as log10 values. The covariance is (JᵀJ)⁻¹ scaled
-    by the reduced chi-square; standard errors and correlations come from it.
+    by the reduced chi-square, inflated by (1 + ρ)/(1 − ρ) when the residuals
+    have a positive lag-1 autocorrelation ρ; standard errors and correlations
+    come from it.
 ``pso+lsq``
     Both, in that order (the default).
 
@@ -296,6 +298,27 @@ def _covariance(fun, z, r0, space):
     return cov, 2 * k
 
 
+def _lag1_autocorrelation(r: np.ndarray, starts: np.ndarray) -> float:
+    """Lag-1 autocorrelation ρ of the residuals within segments (0 for fewer than 3 samples).
+
+    Correlated residuals (model misfit, replicate scatter, slow sensor drift)
+    carry less information than their count suggests; the covariance is
+    inflated by the AR(1) factor (1 + ρ)/(1 − ρ) when ρ > 0, so standard
+    errors stay honest. White noise gives ρ ≈ 0 and leaves them unchanged.
+    """
+    num = den = 0.0
+    for i in range(len(starts) - 1):
+        seg = r[int(starts[i]):int(starts[i + 1])]
+        if len(seg) < 3:
+            continue
+        seg = seg - seg.mean()
+        num += float(np.dot(seg[1:], seg[:-1]))
+        den += float(np.dot(seg, seg))
+    if den <= 0:
+        return 0.0
+    return float(np.clip(num / den, 0.0, 0.99))
+
+
 # ---------------------------------------------------------------------------- metrics/warnings
 def metrics(y: np.ndarray, pred: np.ndarray, k: int, w: np.ndarray | None = None) -> dict:
     """rmse, nrmse = rmse / range(y), r2, and AIC/BIC of the Gaussian likelihood.
@@ -407,6 +430,9 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
         messages.append("model prediction is not finite at the optimum")
     stderr = [None] * model.k
     corr = None
+    rho = _lag1_autocorrelation(pred - data.y, data.series.starts)
+    if cov is not None and rho > 0:
+        cov = cov * (1 + rho) / (1 - rho)
     if cov is not None:
         with np.errstate(all="ignore"):
             d = np.sqrt(np.clip(np.diag(cov), 0, None))
@@ -427,7 +453,7 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
         target=data.target, mode=data.mode, logs=tuple(lg.describe() for lg in data.logs),
         constants={"v_eps": data.series.v_eps, "n_ref": data.series.n_ref, "v_star": V_STAR},
         options={"stages": stages, "pso_particles": n_particles, "pso_iters": pso_iters,
-                 "pso_max_samples": pso_max_samples},
+                 "pso_max_samples": pso_max_samples, "residual_lag1_autocorrelation": rho},
     )
 
 
