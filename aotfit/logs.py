@@ -23,7 +23,6 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from aotfit.errors import LogFormatError
 
@@ -927,6 +926,8 @@ def derive_velocity(t: np.ndarray, x: np.ndarray) -> np.ndarray:
         w = _window(x)
         if np.max(np.abs(step - median)) <= _UNIFORM_TOL * median:
             delta = (t[-1] - t[0]) / (t.size - 1)
+            from scipy.signal import savgol_filter  # lazy: scipy.signal costs ~0.6 s to import
+
             return savgol_filter(x, w, min(2, w - 1), deriv=1, delta=delta, mode="interp")
         return _local_quadratic_slope(t, x, w)
 

@@ -228,9 +228,7 @@ def forward(plan, ix, p, t, dt, v, dx, normal, starts, consts, out):
             out[k] = f
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def sse_batch(plan, ix, P, t, dt, v, dx, normal, starts, consts, y, w, out):
-    """Weighted sum of squared residuals for every row (particle) of ``P``; inf when not finite."""
+def _sse_rows(plan, ix, P, t, dt, v, dx, normal, starts, consts, y, w, out):
     n = v.shape[0]
     for i in prange(P.shape[0]):
         buf = np.empty(n)
@@ -240,6 +238,15 @@ def sse_batch(plan, ix, P, t, dt, v, dx, normal, starts, consts, y, w, out):
             r = w[k] * (buf[k] - y[k])
             s += r * r
         out[i] = s if np.isfinite(s) else np.inf
+
+
+#: Weighted sum of squared residuals for every row (particle) of ``P`` (inf when not
+#: finite), threads over rows. Loading the threaded kernel costs ~0.7 s per process, so
+#: small batches use the serial twin :data:`sse_batch_serial`.
+sse_batch = njit(cache=True, parallel=True, error_model="numpy")(_sse_rows)
+sse_batch_serial = njit(cache=True, error_model="numpy")(_sse_rows)
+#: below this many sample evaluations per call the serial kernel is used
+PARALLEL_MIN_WORK = 2_000_000
 
 
 class Context:

@@ -147,8 +147,10 @@ class Model:
         out = np.empty(P.shape[0])
         if self.builtin:
             plan, ix = self._plan(series.steady)
-            engine.sse_batch(plan, ix, P, series.t, series.dt, series.v, series.dx,
-                             series.normal, series.starts, _consts(series), y, w, out)
+            kernel = (engine.sse_batch if P.shape[0] * len(series) >= engine.PARALLEL_MIN_WORK
+                      else engine.sse_batch_serial)
+            kernel(plan, ix, P, series.t, series.dt, series.v, series.dx, series.normal,
+                   series.starts, _consts(series), y, w, out)
             return out
         for i, p in enumerate(P):
             with np.errstate(all="ignore"):
