@@ -240,7 +240,8 @@ def _lsq(model, data, space, start, max_nfev):
 
     def to_values(pars):
         x = np.array([pars[p.name].value for p in space.specs])
-        return np.where(logmask, 10.0 ** x, x)
+        x[logmask] = 10.0 ** x[logmask]
+        return x
 
     def residual(pars):
         with np.errstate(all="ignore"):
