@@ -167,8 +167,9 @@ _TABLES: dict[str, dict[str, dict[str, Any]]] = {
     "friction": {"model": _s("coulomb"), "contact": _s("soft_string", CONTACT_MODELS),
                  "params": {"kind": "t", "default": None}},
 }
-_TOP = ("name", "well", "string", "fluid", "operation", "oscillator", "numerics", "friction")
-_OPTIONAL_TABLES = ("numerics", "friction")
+_TOP = ("name", "well", "string", "fluid", "operation", "oscillator", "numerics", "friction",
+        "fluids")
+_OPTIONAL_TABLES = ("numerics", "friction", "fluids")
 
 
 def _check_keys(table: Any, allowed: Any, where: str, file: Path | None) -> dict[str, Any]:
@@ -335,6 +336,7 @@ def build_case(raw: Mapping[str, Any], path: str | Path | None = None) -> Case:
         except ValueError as exc:
             raise CaseError(str(exc), key=t, file=file) from None
         inputs[t] = {k: v for k, v in d.items() if v is not None}
+    inputs["fluids"] = _build_fluids(top.get("fluids", {}), inputs["fluid"], file)
     if max(s.od for s in string.sections) >= well.hole_diameter:
         raise CaseError("a string OD reaches the hole diameter", key="well.hole_diameter",
                         file=file)
@@ -342,6 +344,34 @@ def build_case(raw: Mapping[str, Any], path: str | Path | None = None) -> Case:
         raise CaseError("tool would be above the hook", key="oscillator.distance_from_bit",
                         file=file)
     return Case(name=name, path=file, well=well, string=string, inputs=inputs, **objs)
+
+
+def _build_fluids(raw: Any, base: dict[str, Any], file: Path | None) -> dict[str, dict]:
+    """Validate ``[fluids.NAME]`` tables: per-fluid values over the base ``[fluid]``.
+
+    A lab fluid name (``WBM``, ``OBM`` ...) maps to the properties the solver
+    uses when it runs that fluid's friction parameters (see :meth:`Case.for_fluid`).
+    """
+    if not isinstance(raw, Mapping):
+        raise CaseError(f"expected a table of fluid tables, got {raw!r}", key="fluids", file=file)
+    out: dict[str, dict] = {}
+    for name, table in raw.items():
+        where = f"fluids.{name}"
+        given = _check_keys(table, _TABLES["fluid"], where, file)
+        d = {k: _value(spec, given.get(k), f"{where}.{k}", file) if k in given else None
+             for k, spec in _TABLES["fluid"].items()}
+        d = {k: v for k, v in d.items() if v is not None}
+        merged = {**base, **d}
+        if "viscosity" in d and "shear_coefficient" not in d:
+            merged.pop("shear_coefficient", None)
+        if "shear_coefficient" in d and "viscosity" not in d:
+            merged.pop("viscosity", None)
+        try:
+            Fluid(**merged)
+        except ValueError as exc:
+            raise CaseError(str(exc), key=where, file=file) from None
+        out[str(name)] = d
+    return out
 
 
 def load_case(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Case:
@@ -427,6 +457,27 @@ class Case:
             except CaseError as exc:
                 raise exc.with_context(file=self.path) from None
         return build_case(tree, self.path)
+
+    @property
+    def fluid_names(self) -> tuple[str, ...]:
+        """Names of the per-fluid tables ``[fluids.NAME]``."""
+        return tuple(self.inputs.get("fluids", {}))
+
+    def for_fluid(self, name: str | None) -> Case:
+        """This case with ``[fluid]`` taken from ``[fluids.NAME]`` (unchanged if there is none).
+
+        The values of the named table override the base ``[fluid]``; giving a
+        viscosity drops a base shear coefficient and vice versa.
+        """
+        table = self.inputs.get("fluids", {}).get(name) if name else None
+        if not table:
+            return self
+        over: dict[str, Any] = {f"fluid.{k}": v for k, v in table.items()}
+        if "viscosity" in table and "shear_coefficient" not in table:
+            over["fluid.shear_coefficient"] = None
+        if "shear_coefficient" in table and "viscosity" not in table:
+            over["fluid.viscosity"] = None
+        return self.replace(over)
 
     def node_grid(self, length: float | None = None) -> tuple[WellNodes, StringNodes]:
         """Well and string values on the grid of spacing ≤ ``numerics.ds`` up to ``length``."""

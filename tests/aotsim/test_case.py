@@ -275,3 +275,26 @@ def test_build_case_from_dict_and_node_grid():
     wn, sn = case.node_grid()
     assert wn.s.size == sn.s.size and np.all(np.diff(wn.s) <= 0.6 + 1e-12)
     assert sn.section[0] == 1 and sn.section[-1] == 0
+
+
+def test_per_fluid_tables_override_the_base_fluid(tmp_path):
+    import tomllib
+
+    from aotsim.case import build_case
+    from aotsim.errors import CaseError
+
+    src = Path(__file__).resolve().parents[2] / "datasets" / "wells" / "jhw-x.toml"
+    raw = tomllib.loads(src.read_text())
+    raw["fluids"] = {"WBM": {"viscosity": "15 cP"}, "BRINE": {"shear_coefficient": 2.0,
+                                                             "density": "1.1 g/cm^3"}}
+    case = build_case(raw, src)
+    assert case.fluid_names == ("WBM", "BRINE")
+    wbm = case.for_fluid("WBM").fluid
+    assert wbm.viscosity == pytest.approx(0.015) and wbm.density == case.fluid.density
+    brine = case.for_fluid("BRINE").fluid
+    assert brine.shear_coefficient == 2.0 and brine.viscosity is None
+    assert brine.density == pytest.approx(1100.0)
+    assert case.for_fluid("OBM") is case  # no table: the base fluid
+    raw["fluids"] = {"WBM": {"viscosty": 0.01}}
+    with pytest.raises(CaseError, match=r"fluids\.WBM\.viscosty.*viscosity"):
+        build_case(raw, src)
