@@ -252,4 +252,4 @@ def test_diagnose_considers_user_terms(user_term):
     assert user_term.name in [f.effect for f in d.tested]
     assert d.verdict == "missing: sqrt_viscous", [(f.effect, f.delta_bic) for f in d.tested]
     assert "accounts for" in d.top.evidence
-    assert d.top.rmse_after <= 0.5 * d.top.rmse_before
+    assert d.top.cv_rmse_after < 0.6 * d.top.cv_rmse_before
