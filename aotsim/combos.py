@@ -1,0 +1,216 @@
+"""ΔWOB for every steel–fluid–rock combination, with the fit's uncertainty carried through.
+
+For each combination with a parameter set (from the database or an export
+file) the case is run with that set, using the case's ``[fluids.FLUID]`` table
+for the fluid of the combination, and one row is reported.
+
+Uncertainty (``samples=N``): N parameter sets are drawn from the fit's
+multivariate normal N(p̂, Σ) over the varied parameters, truncated to the
+parameters' bounds by rejection (a draw outside the bounds is redrawn, up to
+50 times, then clipped), and each is run; the row reports the sample mean of
+ΔWOB and the 5th–95th percentile interval (90 %). Draws are seeded per
+combination, so a table is reproducible.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from aotsim.sweep import Task, execute
+
+STEELS = ("G105", "S135")
+FLUIDS = ("WBM", "OBM")
+ROCKS = ("sandstone", "shale", "limestone")
+ALL_COMBOS = tuple(f"{s}/{f}/{r}" for s in STEELS for f in FLUIDS for r in ROCKS)
+
+
+def sample_parameter_sets(pset: Mapping[str, Any], n: int, seed: int = 0) -> list[dict]:
+    """``n`` parameter sets drawn from the set's covariance, truncated to the bounds.
+
+    Returns copies of ``pset`` with drawn values. A set without a covariance
+    cannot be sampled: ``ValueError``.
+    """
+    from aotfit.models import parse_spec
+
+    cov = pset.get("covariance")
+    if not cov or not cov.get("names"):
+        raise ValueError(f"{pset.get('combo', 'parameter set')}: no covariance to sample from")
+    names = list(cov["names"])
+    mat = np.array([[np.nan if x is None else x for x in row] for row in cov["matrix"]], float)
+    if not np.all(np.isfinite(mat)):
+        raise ValueError(f"{pset.get('combo', 'parameter set')}: the covariance is not finite "
+                         "(a parameter is not identifiable); refit before sampling")
+    specs = {p.name: p for p in parse_spec(pset["model"]).param_specs}
+    mean = np.array([_val(pset["params"][k]) for k in names])
+    lo = np.array([specs[k].lower for k in names])
+    hi = np.array([specs[k].upper for k in names])
+    # eigen-decomposition: robust to a covariance that is only semi-definite by round-off
+    w, V = np.linalg.eigh(0.5 * (mat + mat.T))
+    L = V * np.sqrt(np.clip(w, 0, None))
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        for _try in range(50):
+            x = mean + L @ rng.standard_normal(len(names))
+            if np.all((x >= lo) & (x <= hi)):
+                break
+        x = np.clip(x, lo, hi)
+        params = {k: dict(v) if isinstance(v, Mapping) else {"value": v}
+                  for k, v in pset["params"].items()}
+        for k, xv in zip(names, x):
+            params[k]["value"] = float(xv)
+        out.append({**pset, "params": params})
+    return out
+
+
+def _val(v: Any) -> float:
+    return float(v["value"] if isinstance(v, Mapping) else v)
+
+
+@dataclass(frozen=True)
+class ComboRow:
+    """One combination's field answer (SI: N, m)."""
+
+    combo: str
+    model: str
+    fit_id: Any
+    delta_wob_N: float
+    delta_wob_lo_N: float | None
+    delta_wob_hi_N: float | None
+    vibration_length_m: float
+    friction_pre_N: float
+    friction_avg_N: float
+    hookload_pre_N: float
+    hookload_avg_N: float
+    samples: int = 0
+    delta_wob_nominal_N: float = math.nan
+    sample_delta_wob_N: tuple[float, ...] = field(default=(), repr=False)
+
+    @property
+    def steel(self) -> str:
+        return self.combo.split("/")[0]
+
+    @property
+    def fluid(self) -> str:
+        return self.combo.split("/")[1]
+
+    @property
+    def rock(self) -> str:
+        return self.combo.split("/")[2]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"steel": self.steel, "fluid": self.fluid, "rock": self.rock,
+                "model": self.model, "fit_id": self.fit_id,
+                "delta_wob_N": self.delta_wob_N, "delta_wob_lo_N": self.delta_wob_lo_N,
+                "delta_wob_hi_N": self.delta_wob_hi_N,
+                "delta_wob_nominal_N": self.delta_wob_nominal_N,
+                "vibration_length_m": self.vibration_length_m,
+                "friction_pre_N": self.friction_pre_N, "friction_avg_N": self.friction_avg_N,
+                "hookload_pre_N": self.hookload_pre_N, "hookload_avg_N": self.hookload_avg_N,
+                "samples": self.samples}
+
+
+@dataclass(frozen=True)
+class WobTable:
+    """The ΔWOB table of a case: one row per combination with a fit, and the missing ones."""
+
+    case: str
+    rows: tuple[ComboRow, ...]
+    missing: tuple[str, ...]
+    model: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"case": self.case, "model": self.model,
+                "rows": [r.to_dict() for r in self.rows], "missing": list(self.missing)}
+
+
+def combo_wob(case: Any, sets: Mapping[str, Mapping[str, Any]],
+              combos: Sequence[str] | None = None, *, samples: int = 0, seed: int = 0,
+              workers: int | None = 0, scheduler: str | None = None,
+              options: Mapping[str, Any] | None = None, progress: bool = False,
+              model: str | None = None) -> WobTable:
+    """Run ``case`` for every combination in ``sets`` (``combo -> parameter set``).
+
+    Parameters
+    ----------
+    combos : the combinations to report (default: all twelve); those without a set
+        are listed in ``missing``.
+    samples : parameter sets drawn per combination for the 90 % interval (0: none).
+    workers, scheduler : as :func:`aotsim.sweep.execute` (default serial).
+    """
+    wanted = list(combos) if combos else list(ALL_COMBOS)
+    extra = [c for c in sets if c not in wanted and not combos]
+    wanted += extra
+    have = [c for c in wanted if c in sets]
+    missing = tuple(c for c in wanted if c not in sets)
+    tasks: list[Task] = []
+    owner: dict[int, tuple[str, int]] = {}
+    for ci, combo in enumerate(have):
+        fluid = combo.split("/")[1]
+        draws = [sets[combo]]
+        if samples:
+            draws += sample_parameter_sets(sets[combo], samples, seed=seed + 7919 * ci)
+        for j, pset in enumerate(draws):
+            owner[len(tasks)] = (combo, j)
+            tasks.append(Task(len(tasks), combo, {}, fluid, pset))
+    results = execute(case, tasks, workers=workers, scheduler=scheduler, options=options,
+                      progress=progress)
+    rows = []
+    for combo in have:
+        idx = [i for i, (c, _) in owner.items() if c == combo]
+        nominal = results[idx[0]]
+        draws = [results[i]["delta_wob_N"] for i in idx[1:]]
+        if draws:
+            mean = float(np.mean(draws))
+            lo, hi = (float(x) for x in np.percentile(draws, [5, 95]))
+        else:
+            mean, lo, hi = nominal["delta_wob_N"], None, None
+        s = sets[combo]
+        rows.append(ComboRow(
+            combo=combo, model=str(s["model"]),
+            fit_id=(s.get("provenance") or {}).get("fit_id"), delta_wob_N=mean,
+            delta_wob_lo_N=lo, delta_wob_hi_N=hi,
+            vibration_length_m=nominal["vibration_length_m"],
+            friction_pre_N=nominal["friction_pre_N"], friction_avg_N=nominal["friction_avg_N"],
+            hookload_pre_N=nominal["hookload_pre_N"], hookload_avg_N=nominal["hookload_avg_N"],
+            samples=len(draws), delta_wob_nominal_N=nominal["delta_wob_N"],
+            sample_delta_wob_N=tuple(draws)))
+    return WobTable(case=getattr(case, "name", "case"), rows=tuple(rows), missing=missing,
+                    model=model)
+
+
+def plot_wob_table(table: WobTable, path) -> None:
+    """Bar chart of ΔWOB grouped by fluid and rock, one bar per steel, with 90 % intervals."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups = [(f, r) for f in FLUIDS for r in ROCKS]
+    fig, ax = plt.subplots(figsize=(8.5, 4.2))
+    width = 0.38
+    for k, steel in enumerate(STEELS):
+        xs, ys, err_lo, err_hi = [], [], [], []
+        for g, (f, r) in enumerate(groups):
+            row = next((x for x in table.rows if x.combo == f"{steel}/{f}/{r}"), None)
+            if row is None:
+                continue
+            xs.append(g + (k - 0.5) * width)
+            ys.append(row.delta_wob_N / 1e3)
+            lo = row.delta_wob_lo_N if row.delta_wob_lo_N is not None else row.delta_wob_N
+            hi = row.delta_wob_hi_N if row.delta_wob_hi_N is not None else row.delta_wob_N
+            err_lo.append(max(row.delta_wob_N - lo, 0) / 1e3)
+            err_hi.append(max(hi - row.delta_wob_N, 0) / 1e3)
+        ax.bar(xs, ys, width, yerr=[err_lo, err_hi], capsize=3, label=steel)
+    ax.set_xticks(range(len(groups)), [f"{f}\n{r}" for f, r in groups])
+    ax.set_ylabel("ΔWOB [kN]")
+    ax.set_title(f"{table.case}: weight-on-bit increase per combination")
+    ax.legend()
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,358 @@
+"""Parameter sweeps of a case (tool force, frequency, placement ...) on Dask distributed.
+
+A sweep is a grid of case overrides (``--vary KEY=START:STOP:N``, several
+``--vary`` make the Cartesian product) run for one or more friction parameter
+sets. Points run on a Dask ``LocalCluster`` of worker *processes* (default) or
+on a cluster given by its scheduler address; ``workers=0`` runs them serially
+in this process. Every finished point is appended to the CSV file at once (a
+crash loses only the points that were running) and ``resume=True`` skips the
+points already in the file. The solver is deterministic, so a point gives the
+same numbers wherever it runs.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from aotsim.errors import CaseError
+
+RESULT_FIELDS = ("delta_wob_N", "vibration_length_m", "hookload_pre_N", "hookload_avg_N",
+                 "friction_pre_N", "friction_avg_N", "wob_N", "elapsed_s")
+
+
+@dataclass(frozen=True)
+class Vary:
+    """One swept case key and its values (SI numbers, as the case file takes them)."""
+
+    key: str
+    values: tuple[float, ...]
+    unit: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"key": self.key, "values": list(self.values), "unit": self.unit}
+
+
+def parse_vary(text: str) -> Vary:
+    """Parse ``KEY=START:STOP:N`` (N values, ends included) or ``KEY=A,B,C``.
+
+    Values take pint units (``10kN:50kN:5``, ``100m:2000m:20``); they are
+    converted to SI base units, so ``8Hz`` becomes 8 (1/s) and ``5deg`` radians.
+
+    >>> parse_vary("oscillator.frequency=8Hz:24Hz:3").values
+    (8.0, 16.0, 24.0)
+    """
+    from aotsim.units import ureg
+
+    if "=" not in text:
+        raise CaseError(f"expected KEY=START:STOP:N or KEY=A,B,C, got {text!r}", key="--vary")
+    key, _, spec = text.partition("=")
+    key = key.strip()
+    reg = ureg()
+
+    def q(s: str):
+        try:
+            v = reg.Quantity(s.strip())
+        except Exception as exc:  # pint raises many types for bad strings
+            raise CaseError(f"cannot read {s!r} as a quantity ({exc})", key=key) from None
+        v = v.to_base_units()
+        return float(v.magnitude), str(v.units)
+
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise CaseError(f"expected START:STOP:N, got {spec!r}", key=key)
+        (a, ua), (b, ub) = q(parts[0]), q(parts[1])
+        if ua != ub:
+            raise CaseError(f"start and stop have different units ({ua} vs {ub})", key=key)
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise CaseError(f"expected an integer count, got {parts[2]!r}", key=key) from None
+        if n < 1:
+            raise CaseError("the count must be at least 1", key=key)
+        vals = tuple(float(x) for x in np.linspace(a, b, n))
+        unit = ua
+    else:
+        pairs = [q(s) for s in spec.split(",") if s.strip()]
+        if not pairs:
+            raise CaseError("no values", key=key)
+        if len({u for _, u in pairs}) > 1:
+            raise CaseError("values have different units", key=key)
+        vals, unit = tuple(v for v, _ in pairs), pairs[0][1]
+    return Vary(key, vals, "" if unit == "dimensionless" else unit)
+
+
+def grid(varies: Sequence[Vary]) -> list[dict[str, float]]:
+    """Cartesian product of the swept values, as a list of ``{key: value}`` points."""
+    keys = [v.key for v in varies]
+    if len(set(keys)) != len(keys):
+        raise CaseError("a key is varied twice", key=",".join(keys))
+    return [dict(zip(keys, combo)) for combo in itertools.product(*(v.values for v in varies))]
+
+
+def run_point(case: Any, overrides: Mapping[str, float], pset: Mapping[str, Any] | None,
+              fluid: str | None = None, options: Mapping[str, Any] | None = None) -> dict:
+    """Run one point: the case with ``overrides`` (and its ``[fluids.FLUID]``), one parameter set."""
+    from aotsim.solver import run
+
+    c = case.for_fluid(fluid) if fluid else case
+    if overrides:
+        c = c.replace(dict(overrides))
+    res = run(c, pset, **dict(options or {}))
+    d = res.to_dict()
+    return {k: _float(d.get(k)) for k in RESULT_FIELDS}
+
+
+def _float(x: Any) -> float | None:
+    return None if x is None else float(x)
+
+
+@dataclass(frozen=True)
+class Task:
+    """A unit of work: a point of the grid for one parameter set."""
+
+    index: int
+    label: str
+    overrides: Mapping[str, float]
+    fluid: str | None = None
+    pset: Mapping[str, Any] | None = field(default=None, compare=False)
+
+    def key(self) -> tuple:
+        return (self.label, *(f"{self.overrides[k]!r}" for k in sorted(self.overrides)))
+
+
+def execute(case: Any, tasks: Sequence[Task], *, workers: int | None = None,
+            scheduler: str | None = None, options: Mapping[str, Any] | None = None,
+            on_result: Callable[[Task, dict], None] | None = None,
+            progress: bool = False) -> dict[int, dict]:
+    """Run ``tasks``; serially when ``workers == 0``, else on Dask distributed.
+
+    Parameters
+    ----------
+    workers : number of worker processes of a local cluster (default: the CPU count).
+    scheduler : address of a running Dask scheduler (``tcp://host:8786``); wins over ``workers``.
+    on_result : called with (task, result) as each result arrives (in completion order).
+    """
+    results: dict[int, dict] = {}
+    bar = _bar(len(tasks), progress)
+    if workers == 0 and scheduler is None:
+        for t in tasks:
+            r = run_point(case, t.overrides, t.pset, t.fluid, options)
+            results[t.index] = r
+            if on_result:
+                on_result(t, r)
+            bar.update(1)
+        bar.close()
+        return results
+    import logging
+
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    cluster = None
+    if scheduler is None:
+        import os
+
+        n = workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    client = Client(scheduler or cluster)
+    try:
+        case_f = client.scatter(case, broadcast=True)
+        futs = {client.submit(run_point, case_f, dict(t.overrides), t.pset, t.fluid,
+                              dict(options or {}), key=f"point-{t.index}-{time.time_ns()}",
+                              pure=False): t for t in tasks}
+        for fut in as_completed(futs):
+            t = futs[fut]
+            r = fut.result()
+            results[t.index] = r
+            if on_result:
+                on_result(t, r)
+            bar.update(1)
+    finally:
+        bar.close()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return results
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _bar(total: int, show: bool):
+    if not show:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="sweep", unit="run")
+
+
+class CsvSink:
+    """Append each finished point to a CSV file as it arrives; knows which points are done."""
+
+    def __init__(self, path: str | Path, keys: Sequence[str], resume: bool):
+        self.path = Path(path)
+        self.columns = ["index", "combo", *keys, *RESULT_FIELDS]
+        self.done: dict[tuple, dict] = {}
+        if resume and self.path.exists():
+            with open(self.path, newline="", encoding="utf-8") as fh:
+                rows = list(csv.DictReader(fh))
+            if rows and list(rows[0].keys()) != self.columns:
+                raise CaseError(f"{self.path}: columns {list(rows[0])} do not match this sweep "
+                                f"({self.columns}); use another --out or drop --resume",
+                                key="--resume")
+            for r in rows:
+                key = (r["combo"], *(repr(float(r[k])) for k in sorted(keys)))
+                self.done[key] = r
+        elif self.path.exists():
+            self.path.unlink()
+        self._keys = list(keys)
+        if not self.path.exists():
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with open(self.path, "w", newline="", encoding="utf-8") as fh:
+                csv.writer(fh).writerow(self.columns)
+
+    def write(self, task: Task, result: Mapping[str, Any]) -> None:
+        row = [task.index, task.label, *(repr(task.overrides[k]) for k in self._keys),
+               *(repr(result[k]) if result[k] is not None else "" for k in RESULT_FIELDS)]
+        with open(self.path, "a", newline="", encoding="utf-8") as fh:
+            csv.writer(fh).writerow(row)
+            fh.flush()
+
+
+def sweep(case: Any, varies: Sequence[Vary], psets: Mapping[str, Mapping[str, Any] | None], *,
+          workers: int | None = None, scheduler: str | None = None,
+          out: str | Path | None = None, resume: bool = False,
+          options: Mapping[str, Any] | None = None, progress: bool = False) -> "SweepResult":
+    """Run the grid of ``varies`` for every parameter set in ``psets`` (label → set).
+
+    A label ``STEEL/FLUID/ROCK`` runs with the case's ``[fluids.FLUID]`` table when it has one.
+    """
+    points = grid(varies)
+    keys = [v.key for v in varies]
+    tasks = []
+    for label, pset in psets.items():
+        fluid = label.split("/")[1] if label.count("/") == 2 else None
+        for p in points:
+            tasks.append(Task(len(tasks), label, p, fluid, pset))
+    sink = CsvSink(out, keys, resume) if out else None
+    todo = [t for t in tasks if sink is None or t.key() not in sink.done]
+    t0 = time.perf_counter()
+    fresh = execute(case, todo, workers=workers, scheduler=scheduler, options=options,
+                    on_result=sink.write if sink else None, progress=progress)
+    rows = []
+    for t in tasks:
+        if t.index in fresh:
+            r = fresh[t.index]
+        else:
+            old = sink.done[t.key()]
+            r = {k: (float(old[k]) if old[k] != "" else None) for k in RESULT_FIELDS}
+        rows.append({"index": t.index, "combo": t.label, **t.overrides, **r})
+    return SweepResult(case=getattr(case, "name", "case"), varies=tuple(varies),
+                       rows=tuple(rows), skipped=len(tasks) - len(todo),
+                       elapsed_s=time.perf_counter() - t0, out=str(out) if out else None)
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """All points of a sweep (fresh and resumed), in grid order."""
+
+    case: str
+    varies: tuple[Vary, ...]
+    rows: tuple[dict, ...]
+    skipped: int
+    elapsed_s: float
+    out: str | None
+
+    def best(self) -> dict[str, dict]:
+        """Per combination, the point with the largest ΔWOB."""
+        out: dict[str, dict] = {}
+        for r in self.rows:
+            cur = out.get(r["combo"])
+            if r["delta_wob_N"] is not None and (cur is None or r["delta_wob_N"] > cur["delta_wob_N"]):
+                out[r["combo"]] = r
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"case": self.case, "vary": [v.to_dict() for v in self.varies],
+                "rows": [dict(r) for r in self.rows], "points": len(self.rows),
+                "skipped": self.skipped, "elapsed_s": self.elapsed_s, "out": self.out,
+                "best": self.best()}
+
+
+def plot_sweep(result: SweepResult, out_dir: str | Path) -> list[Path]:
+    """Heat maps (two swept keys) or line plots (one key; others as separate lines) of ΔWOB."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    keys = [v.key for v in result.varies]
+    combos = list(dict.fromkeys(r["combo"] for r in result.rows))
+    for combo in combos:
+        rows = [r for r in result.rows if r["combo"] == combo]
+        safe = combo.replace("/", "_")
+        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+        if len(keys) == 2:
+            xs = sorted({r[keys[0]] for r in rows})
+            ys = sorted({r[keys[1]] for r in rows})
+            z = np.full((len(ys), len(xs)), np.nan)
+            for r in rows:
+                z[ys.index(r[keys[1]]), xs.index(r[keys[0]])] = (r["delta_wob_N"] or math.nan) / 1e3
+            im = ax.pcolormesh(_edges(xs), _edges(ys), z, shading="flat", cmap="viridis")
+            fig.colorbar(im, ax=ax, label="ΔWOB [kN]")
+            ax.set_xlabel(_label(result.varies[0]))
+            ax.set_ylabel(_label(result.varies[1]))
+        else:
+            k0 = keys[0]
+            others = keys[1:]
+            groups: dict[tuple, list] = {}
+            for r in rows:
+                groups.setdefault(tuple(r[k] for k in others), []).append(r)
+            for gk, g in groups.items():
+                g = sorted(g, key=lambda r: r[k0])
+                lbl = ", ".join(f"{k.split('.')[-1]}={v:g}" for k, v in zip(others, gk)) or None
+                ax.plot([r[k0] for r in g], [(r["delta_wob_N"] or math.nan) / 1e3 for r in g],
+                        "o-", label=lbl)
+            ax.set_xlabel(_label(result.varies[0]))
+            ax.set_ylabel("ΔWOB [kN]")
+            if others:
+                ax.legend(fontsize=7)
+            ax.grid(alpha=0.3)
+        ax.set_title(f"{result.case}: {combo}")
+        fig.tight_layout()
+        p = out_dir / f"sweep_{safe}.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+def _edges(v: Sequence[float]) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    if len(v) == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] == 0 else v[0] * np.array([0.95, 1.05])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def _label(v: Vary) -> str:
+    return f"{v.key} [{v.unit}]" if v.unit else v.key
+
