@@ -49,6 +49,8 @@ from aotfit.models.fast import (
     dahl_step_np,
     lugre_force_np,
     lugre_step_np,
+    stribeck1_mu_fast,
+    stribeck1_mu_fast_np,
     stribeck_mu_fast,
     stribeck_mu_fast_np,
 )
@@ -56,7 +58,8 @@ from aotfit.models.static import coulomb_ref, stribeck_kernel, stribeck_ref
 from aotsim.errors import CaseError, SimulationError, UnstableStepError
 from aotsim.friction import WallFriction, from_case_friction, from_parameter_set
 
-__all__ = ["SolverOptions", "Chain", "Drive", "Steady", "Problem", "build_chain",
+__all__ = ["SolverOptions", "Chain", "Drive", "Steady", "Problem", "build_chain", "straight_chain",
+           "problem_from_case",
            "steady_state", "stability_limit", "make_problem", "simulate", "run", "RECORD_FIELDS",
            "V_BLOWUP"]
 
@@ -170,6 +173,7 @@ class Drive:
     flow_velocity: float = 0.0
     mode: str = "displacement"
     rock_stiffness: float = 5.0e7
+    hook_load: float | None = None   # force mode: held hook load [N]; None = steady value
 
 
 @dataclass(frozen=True, eq=False)
@@ -283,13 +287,47 @@ def build_chain(well: Any, string: Any, fluid: Any, ds: float, length: float | N
                  ds=h, steel_wave_speed=steel)
 
 
+def straight_chain(length: float, ds: float, *, inclination: float = 0.0, ea: float = 4.0e8,
+                   linear_mass: float = 30.0, q: float | None = None, od: float = 0.127,
+                   shear_coefficient: float = 0.0, tool_distance: float | None = None,
+                   tool_stiffness: float | None = None, steel_wave_speed: float | None = None
+                   ) -> Chain:
+    """Uniform straight string (constant inclination) for verification problems.
+
+    ``q`` defaults to g·linear_mass (no buoyancy); ``steel_wave_speed``
+    defaults to √(EA/m), the string's own wave speed.
+    """
+    from aotsim.string import DrillString, Fluid, Section
+    from aotsim.well import Well
+
+    area = math.pi / 4.0 * od**2
+    rho = linear_mass / area
+    c = math.sqrt(ea / linear_mass)
+    e_mod = ea / area
+    well = Well.from_stations([0.0, length], [inclination, inclination], [0.0, 0.0])
+    sec = Section(length=length, od=od, id=0.0, linear_mass=linear_mass, youngs_modulus=e_mod,
+                  density=rho)
+    fluid = Fluid(density=0.0, shear_coefficient=shear_coefficient)
+    ch = build_chain(well, DrillString((sec,)), fluid, ds, length, tool_distance,
+                     tool_stiffness)
+    if q is not None:
+        g_std = 9.80665 * linear_mass
+        ch = replace(ch, weight=ch.weight * (q / g_std), q=ch.q * (q / g_std))
+    return replace(ch, steel_wave_speed=c if steel_wave_speed is None else steel_wave_speed)
+
+
 def _mu_at(speed: float, wf: WallFriction, fast: bool) -> float:
     """Level coefficient at a speed, with the function the kernel uses."""
+    return float(_level_mu(_level_code(wf, fast), speed, wf.mu_c, wf.mu_s, wf.v_s, wf.delta))
+
+
+def _level_code(wf: WallFriction, fast: bool) -> int:
+    """Which level law the kernel runs (LEVEL_* constants)."""
     if wf.level_id == 0:
-        return wf.mu_c
-    if fast:
-        return float(stribeck_mu_fast(speed, wf.mu_c, wf.mu_s, wf.v_s, wf.delta))
-    return float(stribeck_kernel(speed, wf.mu_c, wf.mu_s, wf.v_s, wf.delta))
+        return LEVEL_COULOMB
+    if not fast:
+        return LEVEL_STRIBECK
+    return LEVEL_STRIBECK1_FAST if wf.delta == 1.0 else LEVEL_STRIBECK_FAST
 
 
 def steady_state(chain: Chain, wf: WallFriction, drive: Drive, contact: str = "soft_string",
@@ -362,7 +400,7 @@ def stability_limit(chain: Chain, wf: WallFriction, normal_node: np.ndarray,
     i = int(np.argmax(w2))
     dt_node = 2.0 / math.sqrt(w2[i])
     limits = [(dt_cfl, f"CFL limit ds/c = {chain.ds:.6g} m / {chain.steel_wave_speed:.6g} m/s "
-                       "(c = sqrt(E/rho) of the steel)")]
+                       f"= {dt_cfl:.4e} s (c = sqrt(E/rho) of the steel)")]
     if dt_node < dt_cfl:
         if chain.tool >= 0 and i in (chain.tool, chain.tool + 1):
             what = "the oscillator spring K"
@@ -373,7 +411,9 @@ def stability_limit(chain: Chain, wf: WallFriction, normal_node: np.ndarray,
         else:
             what = "a stiff section change"
         limits.append((dt_node, f"node {i} ({what}): 2/omega_max with omega_max^2 <= "
-                                f"{w2[i]:.6g} 1/s^2"))
+                                f"{w2[i]:.6g} 1/s^2, below the CFL limit ds/c = "
+                                f"{chain.ds:.6g} m / {chain.steel_wave_speed:.6g} m/s = "
+                                f"{dt_cfl:.4e} s"))
     if wf.dynamics_id == 2 and wf.sigma1_per_n > 0:
         s1 = wf.sigma1_per_n * normal_node
         with np.errstate(divide="ignore"):
@@ -384,50 +424,87 @@ def stability_limit(chain: Chain, wf: WallFriction, normal_node: np.ndarray,
 
 
 # =========================================================================== kernel
-@njit(**JIT)
-def _sweep_static(i0, M, U, Un, v, fr, ext, kl, kr, a, b, ib, g, nl, dt, level, fast, mu_c,
-                  mu_s, v_s, delta, mu0):
-    """One stick/slip step for nodes i0..M (U padded: node i at U[i+1])."""
-    for i in range(i0, M + 1):
-        uc = U[i + 1]
-        force = kr[i] * (U[i + 2] - uc) - kl[i] * (uc - U[i]) + g[i] + ext[i]
-        vo = v[i]
-        vt = a[i] * vo + b[i] * force
-        speed = abs(vo)
-        if level == 0:
-            mu = mu_c
-        elif fast:
-            mu = stribeck_mu_fast(speed, mu_c, mu_s, v_s, delta)
-        else:
-            mu = stribeck_kernel(speed, mu_c, mu_s, v_s, delta)
-        cap_k = b[i] * mu * nl[i]
-        cap_s = b[i] * mu0 * nl[i]
-        avt = abs(vt)
-        slip = avt - cap_k
-        slip = slip if slip > 0.0 else 0.0
-        vn = slip if vt >= 0.0 else -slip
-        vn = vn if avt > cap_s else 0.0
-        fr[i] = (vt - vn) * ib[i]
-        v[i] = vn
-        Un[i + 1] = uc + dt * vn
+# Layout shared by the kernel and the numpy twin (n nodes, M = n - 1 the bit):
+#   U, Un  padded displacements, node i at U[i + 1] (U[0], U[n + 1] stay 0)
+#   v      node velocities (half steps), dv friction impulse of the step [m/s]
+#          (friction force = dv / b), fs Dahl force / LuGre z per node
+#   k      link stiffness, k[i] joins nodes i and i + 1, k[M] = 0
+#   a, b   velocity update v = a·v + b·force  (damping centred)
+#   g      constant node force (weight + fluid drag of the flow); the excitation,
+#          −WOB and −hook load are added to a working copy each step
+#   bn     b·N·ℓ: the velocity change a unit friction coefficient cancels in a step
+# Static sweeps start at node 1 (a constant lower bound lets LLVM drop numba's
+# negative-index wrap-around and vectorise); node 0 is the hook.
+LEVEL_COULOMB, LEVEL_STRIBECK1_FAST, LEVEL_STRIBECK_FAST, LEVEL_STRIBECK = range(4)
+JIT_HOT = dict(JIT, fastmath={"contract"})
 
 
-@njit(**JIT)
-def _sweep_dynamic(i0, M, U, Un, v, fs, fr, ext, kl, kr, a, b, g, nl, s0n, s1n, dt, level,
-                   fast, mu_c, mu_s, v_s, delta, alpha, dyn):
-    """One step for nodes i0..M with Dahl (dyn 1) or LuGre (dyn 2) friction, one state each."""
+@njit(inline="always", **JIT_HOT)
+def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0):
+    """Stick/slip update of node i (masked selects, no branches)."""
+    uc = U[i + 1]
+    force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
+    vt = a[i] * v[i] + b[i] * force
+    cap_k = mu * bn[i]
+    cap_s = mu0 * bn[i]
+    avt = abs(vt)
+    slip = avt - cap_k
+    slip = slip if slip > 0.0 else 0.0
+    vn = slip if vt >= 0.0 else -slip
+    vn = vn if avt > cap_s else 0.0
+    dv[i] = vt - vn
+    v[i] = vn
+    Un[i + 1] = uc + dt * vn
+
+
+@njit(**JIT_HOT)
+def _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0):
+    for i in range(1, M + 1):
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+
+
+@njit(**JIT_HOT)
+def _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0):
+    for i in range(1, M + 1):
+        mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+
+
+@njit(**JIT_HOT)
+def _sweep_stribeck_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0):
+    for i in range(1, M + 1):
+        mu = stribeck_mu_fast(abs(v[i]), mu_c, mu_s, v_s, delta)
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+
+
+@njit(**JIT_HOT)
+def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0):
+    for i in range(1, M + 1):
+        mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+
+
+@njit(**JIT_HOT)
+def _level_mu(level, speed, mu_c, mu_s, v_s, delta):
+    if level == LEVEL_COULOMB:
+        return mu_c
+    if level == LEVEL_STRIBECK1_FAST:
+        return stribeck1_mu_fast(speed, mu_c, mu_s, v_s)
+    if level == LEVEL_STRIBECK_FAST:
+        return stribeck_mu_fast(speed, mu_c, mu_s, v_s, delta)
+    return stribeck_kernel(speed, mu_c, mu_s, v_s, delta)
+
+
+@njit(**JIT_HOT)
+def _sweep_dynamic(i0, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level, mu_c, mu_s,
+                   v_s, delta, alpha, dyn):
+    """Nodes i0..M with Dahl (dyn 1) or LuGre (dyn 2) friction, one state per node."""
     for i in range(i0, M + 1):
         uc = U[i + 1]
-        force = kr[i] * (U[i + 2] - uc) - kl[i] * (uc - U[i]) + g[i] + ext[i]
+        km = k[i - 1] if i > 0 else 0.0
+        force = k[i] * (U[i + 2] - uc) - km * (uc - U[i]) + g[i]
         vo = v[i]
-        speed = abs(vo)
-        if level == 0:
-            mu = mu_c
-        elif fast:
-            mu = stribeck_mu_fast(speed, mu_c, mu_s, v_s, delta)
-        else:
-            mu = stribeck_kernel(speed, mu_c, mu_s, v_s, delta)
-        lev = mu * nl[i]
+        lev = _level_mu(level, abs(vo), mu_c, mu_s, v_s, delta) * nl[i]
         if dyn == 1:
             f = fs[i]
         else:
@@ -437,20 +514,20 @@ def _sweep_dynamic(i0, M, U, Un, v, fs, fr, ext, kl, kr, a, b, g, nl, s0n, s1n, 
             fs[i] = dahl_step(fs[i], lev, dt * vn, s0n[i], alpha)
         else:
             fs[i] = lugre_step(fs[i], lev, dt * vn, s0n[i])
-        fr[i] = f
+        dv[i] = b[i] * f
         v[i] = vn
         Un[i + 1] = uc + dt * vn
 
 
-@njit(**JIT)
-def _kernel(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, ic, n0, nsteps,
+@njit(**JIT_HOT)
+def _kernel(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic, n0, nsteps,
             rec, facc, uacc, vmin, vmax, acc, status):
     """Advance ``nsteps`` steps from step ``n0``; state in place (``Ua`` holds U on return).
 
     ``sc``: dt, mu_c, mu_s, v_s, delta, alpha, v_rop, u_hook0, wob0, k_rock,
     u_bit0, F0, omega, hook_load, c_hook, mu_rop, mu0.
-    ``ic``: level, dyn, fast, hook_mode, tool, M, rec_every, win_start, win_end,
-    check_every.
+    ``ic``: level, dyn, unused, hook_mode, tool, M, rec_every, win_start,
+    win_end, check_every.
     ``acc``: [steps averaged, Σ hook load, Σ WOB, max |F_u − F_d − F_e|].
     ``status``: [code (0 ok, 1 non-finite, 2 blow-up), step, node].
     """
@@ -458,43 +535,49 @@ def _kernel(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, ic, n
     mu_c, mu_s, v_s, delta, alpha = sc[1], sc[2], sc[3], sc[4], sc[5]
     v_rop, u_hook0, wob0, k_rock, u_bit0 = sc[6], sc[7], sc[8], sc[9], sc[10]
     f0, omega, hook_load, c_hook, mu_rop, mu0 = sc[11], sc[12], sc[13], sc[14], sc[15], sc[16]
-    level, dyn, fast, hook_mode, tool, M = ic[0], ic[1], ic[2] == 1, ic[3], ic[4], ic[5]
+    level, dyn, hook_mode, tool, M = ic[0], ic[1], ic[3], ic[4], ic[5]
     rec_every, win_start, win_end, check_every = ic[6], ic[7], ic[8], ic[9]
-    i0 = 0 if hook_mode == 1 else 1
-    if hook_mode == 1:
-        ext[0] = -hook_load
     U = Ua
     Un = Ub
     odd = False
     for n in range(n0, n0 + nsteps):
         t = n * dt
         fe = f0 * math.sin(omega * t)
-        if tool >= 0:
-            ext[tool] = fe
         if hook_mode == 1:
             wob = wob0 + k_rock * (U[M + 1] - u_bit0 - v_rop * t)
             wob = wob if wob > 0.0 else 0.0
+            hl = hook_load
+            g[0] = g0[0] - hook_load
         else:
             wob = wob0
-        ext[M] = -wob
-        if hook_mode == 1:
-            hl = hook_load
-        else:
-            hl = kr[0] * (U[2] - U[1]) + g[0] - c_hook * v_rop - mu_rop * nl[0]
+            hl = k[0] * (U[2] - U[1]) + g0[0] - c_hook * v_rop - mu_rop * nl[0]
+        g[M] = g0[M] - wob
+        if tool >= 0:
+            g[tool] = g0[tool] + fe
         if dyn == 0:
-            _sweep_static(i0, M, U, Un, v, fr, ext, kl, kr, a, b, ib, g, nl, dt, level, fast,
-                          mu_c, mu_s, v_s, delta, mu0)
+            if hook_mode == 1:
+                _node_static(0, U, Un, v, dv, k, a, b, g, bn, dt,
+                             _level_mu(level, abs(v[0]), mu_c, mu_s, v_s, delta), mu0)
+            if level == LEVEL_COULOMB:
+                _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+            elif level == LEVEL_STRIBECK1_FAST:
+                _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0)
+            elif level == LEVEL_STRIBECK_FAST:
+                _sweep_stribeck_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta,
+                                     mu0)
+            else:
+                _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0)
         else:
-            _sweep_dynamic(i0, M, U, Un, v, fs, fr, ext, kl, kr, a, b, g, nl, s0n, s1n, dt,
-                           level, fast, mu_c, mu_s, v_s, delta, alpha, dyn)
+            _sweep_dynamic(0 if hook_mode == 1 else 1, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n,
+                           s1n, dt, level, mu_c, mu_s, v_s, delta, alpha, dyn)
         if hook_mode == 0:
             Un[1] = u_hook0 + v_rop * (t + dt)
             v[0] = v_rop
-            fr[0] = mu_rop * nl[0]
+            dv[0] = mu_rop * nl[0] * b[0]
         if tool >= 0:
             gap = U[tool + 2] - U[tool + 1]
-            fu = kr[tool] * gap + fe
-            fd = kl[tool + 1] * gap
+            fu = k[tool] * gap + fe
+            fd = k[tool] * gap
             res = abs(fu - fd - fe)
             if res > acc[3]:
                 acc[3] = res
@@ -509,14 +592,14 @@ def _kernel(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, ic, n
                 rec[row, 5] = fe
                 if tool >= 0:
                     gap = U[tool + 2] - U[tool + 1]
-                    rec[row, 6] = kr[tool] * gap + fe
-                    rec[row, 7] = kl[tool + 1] * gap
-                    rec[row, 8] = kl[tool] * (U[tool + 1] - U[tool])
-                    rec[row, 9] = kr[tool + 1] * (U[tool + 3] - U[tool + 2])
+                    rec[row, 6] = k[tool] * gap + fe
+                    rec[row, 7] = k[tool] * gap
+                    rec[row, 8] = k[tool - 1] * (U[tool + 1] - U[tool])
+                    rec[row, 9] = k[tool + 1] * (U[tool + 3] - U[tool + 2])
                     rec[row, 10] = v[tool]
                 tot = 0.0
                 for i in range(M + 1):
-                    tot += fr[i]
+                    tot += dv[i] * ib[i]
                 rec[row, 11] = tot
                 rec[row, 12] = v[0]
         if n >= win_start and n < win_end:
@@ -524,7 +607,7 @@ def _kernel(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, ic, n
             acc[1] += hl
             acc[2] += wob
             for i in range(M + 1):
-                facc[i] += fr[i]
+                facc[i] += dv[i] * ib[i]
                 uacc[i] += U[i + 1]
                 vi = v[i]
                 vmin[i] = vi if vi < vmin[i] else vmin[i]
@@ -545,60 +628,61 @@ def _kernel(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, ic, n
         Ua[:] = U
 
 
-def _numpy_steps(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, ic, n0, nsteps,
+def _mu_np(level: int, speed: np.ndarray, mu_c: float, mu_s: float, v_s: float,
+           delta: float) -> np.ndarray:
+    p = {"mu_c": mu_c, "mu_s": mu_s, "v_s": v_s, "delta": delta}
+    if level == LEVEL_COULOMB:
+        return coulomb_ref(speed, p)
+    if level == LEVEL_STRIBECK1_FAST:
+        return stribeck1_mu_fast_np(speed, mu_c, mu_s, v_s)
+    if level == LEVEL_STRIBECK_FAST:
+        return stribeck_mu_fast_np(speed, mu_c, mu_s, v_s, delta)
+    return stribeck_ref(speed, p)
+
+
+def _numpy_steps(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic, n0, nsteps,
                  rec, facc, uacc, vmin, vmax, acc, status):
     """Numpy twin of :func:`_kernel`: the same scheme, vectorised over nodes, Python time loop.
 
     Friction levels come from the aotfit numpy references (``coulomb_ref``,
-    ``stribeck_ref``) or, with ``fast``, from the numpy twin of the
-    vectorisable Stribeck form; Dahl/LuGre states from the element-wise forms
+    ``stribeck_ref``) or, on the fast path, from the numpy twins of the
+    vectorisable Stribeck forms; Dahl/LuGre states from the element-wise forms
     in :mod:`aotfit.models.fast`.
     """
     dt = sc[0]
     mu_c, mu_s, v_s, delta, alpha = sc[1], sc[2], sc[3], sc[4], sc[5]
     v_rop, u_hook0, wob0, k_rock, u_bit0 = sc[6], sc[7], sc[8], sc[9], sc[10]
     f0, omega, hook_load, c_hook, mu_rop, mu0 = sc[11], sc[12], sc[13], sc[14], sc[15], sc[16]
-    level, dyn, fast, hook_mode, tool, M = (int(x) for x in ic[:6])
+    level, dyn, _, hook_mode, tool, M = (int(x) for x in ic[:6])
     rec_every, win_start, win_end, check_every = (int(x) for x in ic[6:10])
-    fast = fast == 1
     i0 = 0 if hook_mode == 1 else 1
     sl = slice(i0, M + 1)
-    p = {"mu_c": mu_c, "mu_s": mu_s, "v_s": v_s, "delta": delta}
-    if hook_mode == 1:
-        ext[0] = -hook_load
+    kleft = np.concatenate([[0.0], k[:-1]])
     U = Ua.copy()
     for n in range(n0, n0 + nsteps):
         t = n * dt
         fe = f0 * math.sin(omega * t)
-        if tool >= 0:
-            ext[tool] = fe
         if hook_mode == 1:
             wob = max(wob0 + k_rock * (U[M + 1] - u_bit0 - v_rop * t), 0.0)
+            hl = hook_load
+            g[0] = g0[0] - hook_load
         else:
             wob = wob0
-        ext[M] = -wob
-        hl = hook_load if hook_mode == 1 else (kr[0] * (U[2] - U[1]) + g[0] - c_hook * v_rop
-                                               - mu_rop * nl[0])
+            hl = k[0] * (U[2] - U[1]) + g0[0] - c_hook * v_rop - mu_rop * nl[0]
+        g[M] = g0[M] - wob
+        if tool >= 0:
+            g[tool] = g0[tool] + fe
         uc = U[i0 + 1:M + 2]
-        force = (kr[sl] * (U[i0 + 2:M + 3] - uc) - kl[sl] * (uc - U[i0:M + 1]) + g[sl]
-                 + ext[sl])
+        force = k[sl] * (U[i0 + 2:M + 3] - uc) - kleft[sl] * (uc - U[i0:M + 1]) + g[sl]
         vo = v[sl].copy()
-        speed = np.abs(vo)
-        if level == 0:
-            mu = coulomb_ref(speed, p)
-        elif fast:
-            mu = stribeck_mu_fast_np(speed, mu_c, mu_s, v_s, delta)
-        else:
-            mu = stribeck_ref(speed, p)
+        mu = _mu_np(level, np.abs(vo), mu_c, mu_s, v_s, delta)
         if dyn == 0:
             vt = a[sl] * vo + b[sl] * force
-            cap_k = b[sl] * mu * nl[sl]
-            cap_s = b[sl] * mu0 * nl[sl]
             avt = np.abs(vt)
-            slip = np.maximum(avt - cap_k, 0.0)
+            slip = np.maximum(avt - mu * bn[sl], 0.0)
             vn = np.where(vt >= 0.0, slip, -slip)
-            vn = np.where(avt > cap_s, vn, 0.0)
-            fr[sl] = (vt - vn) * ib[sl]
+            vn = np.where(avt > mu0 * bn[sl], vn, 0.0)
+            dv[sl] = vt - vn
         else:
             lev = mu * nl[sl]
             f = fs[sl].copy() if dyn == 1 else lugre_force_np(fs[sl], vo, lev, s0n[sl], s1n[sl])
@@ -607,32 +691,32 @@ def _numpy_steps(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, 
                 fs[sl] = dahl_step_np(fs[sl], lev, dt * vn, s0n[sl], alpha)
             else:
                 fs[sl] = lugre_step_np(fs[sl], lev, dt * vn, s0n[sl])
-            fr[sl] = f
+            dv[sl] = b[sl] * f
         v[sl] = vn
         Un = U.copy()
         Un[i0 + 1:M + 2] = uc + dt * vn
         if hook_mode == 0:
             Un[1] = u_hook0 + v_rop * (t + dt)
             v[0] = v_rop
-            fr[0] = mu_rop * nl[0]
+            dv[0] = mu_rop * nl[0] * b[0]
         if tool >= 0:
             gap = U[tool + 2] - U[tool + 1]
-            acc[3] = max(acc[3], abs(kr[tool] * gap + fe - kl[tool + 1] * gap - fe))
+            acc[3] = max(acc[3], abs(k[tool] * gap + fe - k[tool] * gap - fe))
         if n % rec_every == 0 and n // rec_every < rec.shape[0]:
             row = n // rec_every
             rec[row, :6] = (t, hl, wob, U[M + 1], v[M], fe)
             if tool >= 0:
                 gap = U[tool + 2] - U[tool + 1]
-                rec[row, 6:11] = (kr[tool] * gap + fe, kl[tool + 1] * gap,
-                                  kl[tool] * (U[tool + 1] - U[tool]),
-                                  kr[tool + 1] * (U[tool + 3] - U[tool + 2]), v[tool])
-            rec[row, 11] = fr[:M + 1].sum()
+                rec[row, 6:11] = (k[tool] * gap + fe, k[tool] * gap,
+                                  k[tool - 1] * (U[tool + 1] - U[tool]),
+                                  k[tool + 1] * (U[tool + 3] - U[tool + 2]), v[tool])
+            rec[row, 11] = (dv * ib).sum()
             rec[row, 12] = v[0]
         if win_start <= n < win_end:
             acc[0] += 1.0
             acc[1] += hl
             acc[2] += wob
-            facc += fr
+            facc += dv * ib
             uacc += U[1:M + 2]
             np.minimum(vmin, v, out=vmin)
             np.maximum(vmax, v, out=vmax)
@@ -641,7 +725,7 @@ def _numpy_steps(Ua, Ub, v, fs, fr, ext, kl, kr, a, b, ib, g, nl, s0n, s1n, sc, 
             if bad.any():
                 i = int(np.argmax(bad))
                 status[:] = (1 if np.isnan(v[i]) else 2, n, i)
-                Ua[:] = U
+                Ua[:] = Un
                 return
         U = Un
     Ua[:] = U
@@ -680,8 +764,8 @@ def make_problem(chain: Chain, wf: WallFriction, drive: Drive, *, dt: float | No
             raise CaseError(f"dt must be > 0, got {dt!r}", key="numerics.dt")
         if dt > dt_max:
             raise UnstableStepError(
-                f"numerics.dt = {dt:.6g} s is above the stability limit of the explicit "
-                f"scheme, {limit} = {dt_max:.6g} s; remove dt to get a stable default "
+                f"numerics.dt = {dt:.6g} s is above the stability limit {dt_max:.6g} s of the "
+                f"explicit scheme, set by the {limit}; remove dt to get a stable default "
                 f"({cfl_safety:g} of the limit)", dt=dt, dt_max=dt_max)
         per = max(1, int(round(period / dt)))
     else:
@@ -713,8 +797,8 @@ class _State:
     Ub: np.ndarray
     v: np.ndarray
     fs: np.ndarray
-    fr: np.ndarray
-    ext: np.ndarray
+    dv: np.ndarray
+    g: np.ndarray
     rec: np.ndarray
     facc: np.ndarray
     uacc: np.ndarray
@@ -732,30 +816,37 @@ def _arrays(pb: Problem) -> tuple[tuple, np.ndarray, np.ndarray, _State]:
     a = (1.0 - beta) / (1.0 + beta)
     b = dt / (ch.mass * (1.0 + beta))
     ib = 1.0 / b
-    g = ch.weight + ch.damping_fluid * dr.flow_velocity
-    consts = (ch.k_left, ch.k_right, a, b, ib, g, st.normal_node, pb.sigma0_node,
-              pb.sigma1_node)
+    g0 = ch.weight + ch.damping_fluid * dr.flow_velocity
+    nl = st.normal_node
+    consts = (ch.k_right.copy(), a, b, ib, g0, nl, b * nl, pb.sigma0_node, pb.sigma1_node)
     mu0 = wf.static_coefficient
     hook_mode = 1 if dr.mode == "force" else 0
     sc = np.array([dt, wf.mu_c, wf.mu_s, wf.v_s, wf.delta, wf.alpha, dr.v_rop, st.u[0], dr.wob,
                    dr.rock_stiffness, st.u[-1], dr.force_amplitude,
-                   2.0 * math.pi * dr.frequency, st.hookload, pb.damping[0], st.mu, mu0])
-    ic = np.array([wf.level_id, wf.dynamics_id, 1 if pb.fast else 0, hook_mode, ch.tool, n - 1,
+                   2.0 * math.pi * dr.frequency,
+                   st.hookload if dr.hook_load is None else dr.hook_load, pb.damping[0], st.mu,
+                   mu0])
+    ic = np.array([_level_code(wf, pb.fast), wf.dynamics_id, 0, hook_mode, ch.tool, n - 1,
                    pb.record_every, pb.window[0], pb.window[1], pb.check_every], dtype=np.int64)
     U = np.zeros(n + 2)
     U[1:n + 1] = st.u
     nrec = (pb.n_steps - 1) // pb.record_every + 1
     rec = np.full((nrec, _NREC), np.nan)
     state = _State(U=U, Ub=U.copy(), v=np.full(n, dr.v_rop), fs=st.state.copy(),
-                   fr=st.friction.copy(), ext=np.zeros(n), rec=rec, facc=np.zeros(n),
+                   dv=st.friction * b, g=g0.copy(), rec=rec, facc=np.zeros(n),
                    uacc=np.zeros(n), vmin=np.full(n, np.inf), vmax=np.full(n, -np.inf),
                    acc=np.zeros(4), status=np.zeros(3, dtype=np.int64))
     return consts, sc, ic, state
 
 
 def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None] | None = None,
-             chunk: int = 2000) -> tuple[_State, float]:
+             chunk: int = 2000, u0: np.ndarray | None = None, v0: np.ndarray | None = None,
+             observer: Callable[[Any], None] | None = None) -> tuple[_State, float]:
     """Run the problem; returns the final state arrays and the wall-clock time [s].
+
+    ``u0``/``v0`` replace the steady initial displacements / velocities (for
+    verification runs); ``observer(state)`` is called after every chunk of
+    ``chunk`` steps (``state.U[1:-1]`` displacements, ``state.v`` velocities).
 
     Raises
     ------
@@ -765,12 +856,17 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
     if backend not in ("numba", "numpy"):
         raise ValueError(f"backend must be 'numba' or 'numpy', got {backend!r}")
     consts, sc, ic, s = _arrays(pb)
+    if u0 is not None:
+        s.U[1:pb.chain.n + 1] = u0
+        s.Ub[:] = s.U
+    if v0 is not None:
+        s.v[:] = v0
     step = _kernel if backend == "numba" else _numpy_steps
     t0 = _time.perf_counter()
     done = 0
     while done < pb.n_steps:
         k = min(chunk, pb.n_steps - done)
-        step(s.U, s.Ub, s.v, s.fs, s.fr, s.ext, *consts, sc, ic, done, k, s.rec, s.facc, s.uacc,
+        step(s.U, s.Ub, s.v, s.fs, s.dv, s.g, *consts, sc, ic, done, k, s.rec, s.facc, s.uacc,
              s.vmin, s.vmax, s.acc, s.status)
         if s.status[0] != 0:
             what = "non-finite (NaN) velocity" if s.status[0] == 1 else (
@@ -779,6 +875,8 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
                                   step=int(s.status[1]), node=int(s.status[2]),
                                   time=float(s.status[1]) * pb.dt)
         done += k
+        if observer is not None:
+            observer(s)
         if progress is not None:
             progress(k)
     return s, _time.perf_counter() - t0

@@ -12,12 +12,14 @@ This module holds drop-in replacements for the solver's hot loop:
 * :func:`fast_log` -- ln x for x > 0 from the exponent bits and the mantissa
   m ∈ [√½, √2): ln m = 2·atanh(u), u = (m-1)/(m+1), |u| < 0.172, odd series to
   u^11 (truncation < 1e-10). Inputs ≤ 1e-300 are treated as 1e-300.
+* :func:`stribeck1_mu_fast` -- the same for delta = 1 with a single fast exp
+  (the solver picks it when delta == 1: half the cost);
 * :func:`stribeck_mu_fast` -- mu_c + (mu_s - mu_c)·exp(-(|v|/v_s)^delta) from
   the two above; equals :func:`aotfit.models.static.stribeck_kernel` to better
   than 1e-8 relative (tested to 1e-6 in ``tests/aotsim/test_solver.py``).
 
 Each function has a numba form (``@njit``, bit casts through an LLVM
-intrinsic) and a numpy twin (``*_np``) that performs the same floating-point
+intrinsic, inlined into the caller and compiled with FMA contraction) and a numpy twin (``*_np``) that performs the same floating-point
 operations in the same order, so the solver's numpy reference reproduces the
 compiled kernel to round-off. The numpy twins of the Dahl and LuGre state
 updates, :func:`dahl_step_np` and :func:`lugre_step_np`, are element-wise forms
@@ -34,6 +36,8 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: the hot-loop helpers are inlined at numba-IR level so LLVM sees one loop body
+JIT_INLINE = dict(JIT, inline="always", fastmath={"contract"})
 
 _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10
@@ -68,7 +72,7 @@ def _f64_as_i64(typingctx, x):
     return sig, codegen
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE)
 def fast_exp(x: float) -> float:
     """e^x, relative error < 2e-9 for |x| ≤ 700 (x clamped to that range)."""
     x = x if x > -_X_CLAMP else -_X_CLAMP
@@ -80,7 +84,7 @@ def fast_exp(x: float) -> float:
     return p * scale
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE)
 def fast_log(x: float) -> float:
     """ln x for x > 0, absolute error < 1e-9 (x ≤ 1e-300 treated as 1e-300)."""
     x = x if x > _TINY else _TINY
@@ -97,11 +101,17 @@ def fast_log(x: float) -> float:
     return s + ef * _LN2_HI + ef * _LN2_LO
 
 
-@njit(**JIT)
+@njit(**JIT_INLINE)
 def stribeck_mu_fast(speed: float, mu_c: float, mu_s: float, v_s: float, delta: float) -> float:
     """Branch-free Stribeck level mu_c + (mu_s - mu_c)·exp(-(speed/v_s)^delta); speed ≥ 0."""
     p = fast_exp(delta * fast_log(speed / v_s))
     return mu_c + (mu_s - mu_c) * fast_exp(-p)
+
+
+@njit(**JIT_INLINE)
+def stribeck1_mu_fast(speed: float, mu_c: float, mu_s: float, v_s: float) -> float:
+    """Stribeck level for delta = 1: mu_c + (mu_s - mu_c)·exp(-speed/v_s), one fast exp."""
+    return mu_c + (mu_s - mu_c) * fast_exp(-(speed / v_s))
 
 
 # --------------------------------------------------------------------------- numpy twins
@@ -138,6 +148,12 @@ def stribeck_mu_fast_np(speed: np.ndarray, mu_c: float, mu_s: float, v_s: float,
     return mu_c + (mu_s - mu_c) * fast_exp_np(-p)
 
 
+def stribeck1_mu_fast_np(speed: np.ndarray, mu_c: float, mu_s: float, v_s: float
+                         ) -> np.ndarray:
+    """Numpy twin of :func:`stribeck1_mu_fast`."""
+    return mu_c + (mu_s - mu_c) * fast_exp_np(-(np.asarray(speed, dtype=float) / v_s))
+
+
 def dahl_step_np(force: np.ndarray, level: np.ndarray, dx: np.ndarray, sigma0: np.ndarray,
                  alpha: float) -> np.ndarray:
     """Element-wise :func:`aotfit.models.dynamic.dahl_step` for node arrays."""
@@ -161,8 +177,8 @@ def dahl_step_np(force: np.ndarray, level: np.ndarray, dx: np.ndarray, sigma0: n
         w = au ** (1.0 - alpha) - (1.0 - alpha) * xi
         au = np.where(w > 0.0, np.maximum(w, 0.0) ** (1.0 / (1.0 - alpha)), 0.0)
     else:
-        w = au ** (1.0 - alpha) + (alpha - 1.0) * xi
         with np.errstate(divide="ignore"):
+            w = au ** (1.0 - alpha) + (alpha - 1.0) * xi
             au = w ** (1.0 / (1.0 - alpha))
     u_new = np.where(u > 0.0, au, -au)
     res = ls * (1.0 - u_new)
