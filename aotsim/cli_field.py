@@ -1,0 +1,219 @@
+"""``aotsim wob`` and ``aotsim sweep``: field answers per steel–fluid–rock combination.
+
+Thin commands: they parse options, load the case and the parameter sets, call
+:mod:`aotsim.combos` / :mod:`aotsim.sweep`, and print. ``--json`` prints one
+JSON object; bad input exits with code 2 and one line on stderr (the group in
+:mod:`aotsim.cli` does that).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if hasattr(obj, "item") and callable(obj.item):
+        return _jsonable(obj.item())
+    return obj
+
+
+def _dump(obj: Any) -> str:
+    return json.dumps(_jsonable(obj), indent=2, allow_nan=False)
+
+
+def load_sets(db_path: str | None, params_file: str | None, model: str | None) -> tuple[dict, str]:
+    """Parameter sets by combination from a database (latest per combo) or an export file."""
+    from aotfit.errors import DatabaseError
+
+    canon = None
+    if model:
+        from aotfit.models import parse_spec
+
+        canon = parse_spec(model).spec
+    if params_file:
+        from aotfit.db import load_parameter_sets
+
+        return load_parameter_sets(params_file, model=canon), str(params_file)
+    if db_path:
+        from aotfit.db import Database
+
+        if not Path(db_path).exists():
+            raise DatabaseError(f"{db_path}: no such database")
+        with Database(db_path, create=False) as db:
+            fits = db.latest_fits(model=canon)
+        return {c: _as_set(f) for c, f in fits.items() if "*" not in c}, str(db_path)
+    raise click.UsageError("give --db DB or --params FILE")
+
+
+def _as_set(fit: dict) -> dict:
+    """A stored fit as a parameter set (the fields the solver reads)."""
+    keep = ("model", "params", "covariance", "target", "constants", "metrics")
+    out = {k: fit.get(k) for k in keep}
+    out["combo"] = fit.get("combo")
+    out["provenance"] = {"fit_id": fit.get("id"), "created_at": fit.get("created_at")}
+    return out
+
+
+def _html_page(title: str, body: str) -> str:
+    return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + title +
+            "</title><style>body{font-family:sans-serif;margin:2em;max-width:70em}"
+            "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;"
+            "text-align:right}th{background:#eee}</style></head><body>" + body + "</body></html>")
+
+
+def _png_tag(path: Path) -> str:
+    import base64
+
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f"<img alt='{path.stem}' src='data:image/png;base64,{data}'>"
+
+
+def write_wob_report(table, path: str | Path) -> Path:
+    """Self-contained HTML: the ΔWOB table and the bar chart (embedded PNG)."""
+    import tempfile
+
+    from aotsim.combos import plot_wob_table
+
+    path = Path(path)
+    with tempfile.TemporaryDirectory() as tmp:
+        png = Path(tmp) / "wob.png"
+        plot_wob_table(table, png)
+        img = _png_tag(png)
+    head = ("<tr><th>combination</th><th>model</th><th>fit</th><th>ΔWOB [kN]</th>"
+            "<th>90 % interval [kN]</th><th>vibration length [m]</th>"
+            "<th>friction before [kN]</th><th>after [kN]</th><th>hook load [kN]</th></tr>")
+    rows = []
+    for r in table.rows:
+        iv = (f"{r.delta_wob_lo_N / 1e3:.2f} – {r.delta_wob_hi_N / 1e3:.2f}"
+              if r.delta_wob_lo_N is not None else "–")
+        rows.append(f"<tr><td>{r.combo}</td><td>{r.model}</td><td>{r.fit_id}</td>"
+                    f"<td>{r.delta_wob_N / 1e3:.2f}</td><td>{iv}</td>"
+                    f"<td>{r.vibration_length_m:.0f}</td><td>{r.friction_pre_N / 1e3:.1f}</td>"
+                    f"<td>{r.friction_avg_N / 1e3:.1f}</td><td>{r.hookload_avg_N / 1e3:.1f}</td></tr>")
+    miss = ("<p>No fit for: " + ", ".join(table.missing) + "</p>") if table.missing else ""
+    body = (f"<h1>ΔWOB per combination: {table.case}</h1>{img}<table>{head}{''.join(rows)}"
+            f"</table>{miss}")
+    path.write_text(_html_page(f"ΔWOB {table.case}", body), encoding="utf-8")
+    return path
+
+
+def format_wob_table(table) -> str:
+    lines = [f"case {table.case}" + (f", model {table.model}" if table.model else "")]
+    hdr = (f"{'combination':<22}{'model':<22}{'fit':>5}{'ΔWOB [kN]':>11}{'90 % [kN]':>17}"
+           f"{'vib. length [m]':>17}{'friction pre/avg [kN]':>23}{'hook load [kN]':>16}")
+    lines += [hdr, "-" * len(hdr)]
+    for r in table.rows:
+        iv = (f"{r.delta_wob_lo_N / 1e3:.2f}–{r.delta_wob_hi_N / 1e3:.2f}"
+              if r.delta_wob_lo_N is not None else "-")
+        fr = f"{r.friction_pre_N / 1e3:.1f}/{r.friction_avg_N / 1e3:.1f}"
+        lines.append(f"{r.combo:<22}{r.model:<22}{str(r.fit_id):>5}{r.delta_wob_N / 1e3:>11.2f}"
+                     f"{iv:>17}{r.vibration_length_m:>17.0f}{fr:>23}{r.hookload_avg_N / 1e3:>16.1f}")
+    if table.missing:
+        lines.append("missing (no fit): " + ", ".join(table.missing))
+    return "\n".join(lines)
+
+
+@click.command("wob")
+@click.argument("case_file", metavar="CASE", type=click.Path(dir_okay=False, exists=True))
+@click.option("--db", "db_path", help="Parameter database (latest fit per combination).")
+@click.option("--params", "params_file", type=click.Path(dir_okay=False, exists=True),
+              help="Parameter-set export (aotfit db export) instead of a database.")
+@click.option("--combo", "combos", multiple=True, help="STEEL/FLUID/ROCK (repeatable); default all 12.")
+@click.option("--model", help="Use the latest fit of this model spec per combination.")
+@click.option("--samples", type=int, default=0, show_default=True,
+              help="Parameter sets drawn from each fit's covariance for a 90 % interval.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--workers", type=int, default=0, show_default=True,
+              help="Dask worker processes (0: run here, serially).")
+@click.option("--scheduler", help="Address of a running Dask scheduler.")
+@click.option("--report", type=click.Path(dir_okay=False), help="Write an HTML report.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def wob(case_file, db_path, params_file, combos, model, samples, seed, workers, scheduler,
+        report, as_json):
+    """ΔWOB on CASE for every steel–fluid–rock combination with a fit."""
+    from aotfit.db import parse_combo
+    from aotsim.case import load_case
+    from aotsim.combos import combo_wob
+
+    for c in combos:
+        parse_combo(c)
+    case = load_case(case_file)
+    sets, _source = load_sets(db_path, params_file, model)
+    table = combo_wob(case, sets, combos or None, samples=samples, seed=seed, workers=workers,
+                      scheduler=scheduler, progress=not as_json and sys.stderr.isatty(),
+                      model=model)
+    if report:
+        write_wob_report(table, report)
+    if as_json:
+        click.echo(_dump(table.to_dict()))
+    else:
+        click.echo(format_wob_table(table))
+        if report:
+            click.echo(f"report: {report}")
+
+
+@click.command("sweep")
+@click.argument("case_file", metavar="CASE", type=click.Path(dir_okay=False, exists=True))
+@click.option("--vary", "varies", multiple=True, required=True,
+              help="KEY=START:STOP:N or KEY=A,B,C with units, e.g. oscillator.frequency=8Hz:24Hz:5.")
+@click.option("--combo", "combos", multiple=True, help="STEEL/FLUID/ROCK (repeatable).")
+@click.option("--db", "db_path", help="Parameter database.")
+@click.option("--params", "params_file", type=click.Path(dir_okay=False, exists=True),
+              help="Parameter-set export instead of a database.")
+@click.option("--model", help="Use the latest fit of this model spec per combination.")
+@click.option("--workers", type=int, default=None,
+              help="Worker processes of a local Dask cluster (default: CPU count; 0: serial).")
+@click.option("--scheduler", help="Address of a running Dask scheduler (tcp://host:8786).")
+@click.option("--out", type=click.Path(dir_okay=False), default="sweep.csv", show_default=True,
+              help="CSV written as results arrive.")
+@click.option("--resume", is_flag=True, help="Skip the points already in --out.")
+@click.option("--plots", type=click.Path(file_okay=False), help="Write heat maps / line plots here.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def sweep_cmd(case_file, varies, combos, db_path, params_file, model, workers, scheduler, out,
+              resume, plots, as_json):
+    """Sweep oscillator (or any case) parameters on Dask; ΔWOB per point and combination."""
+    from aotfit.db import parse_combo
+    from aotsim.case import load_case
+    from aotsim.sweep import parse_vary, plot_sweep, sweep
+
+    case = load_case(case_file)
+    vs = [parse_vary(v) for v in varies]
+    if db_path or params_file:
+        sets, _ = load_sets(db_path, params_file, model)
+        chosen = list(combos) or list(sets)
+        for c in chosen:
+            parse_combo(c)
+            if c not in sets:
+                raise click.BadParameter(f"no parameter set for {c}", param_hint="--combo")
+        psets = {c: sets[c] for c in chosen}
+    else:
+        if combos:
+            raise click.UsageError("--combo needs --db or --params")
+        psets = {"case [friction]": None}
+    res = sweep(case, vs, psets, workers=workers, scheduler=scheduler, out=out, resume=resume,
+                progress=not as_json and sys.stderr.isatty())
+    pngs = [str(p) for p in plot_sweep(res, plots)] if plots else []
+    if as_json:
+        click.echo(_dump(res.to_dict() | {"plots": pngs}))
+        return
+    click.echo(f"{len(res.rows)} points ({res.skipped} resumed) in {res.elapsed_s:.1f} s -> {out}")
+    for combo, r in res.best().items():
+        where = ", ".join(f"{k} = {r[k]:g}" for k in (v.key for v in vs))
+        click.echo(f"  best for {combo}: ΔWOB {r['delta_wob_N'] / 1e3:.2f} kN at {where}")
+    for p in pngs:
+        click.echo(f"  plot: {p}")
+
+
+COMMANDS = [wob, sweep_cmd]
