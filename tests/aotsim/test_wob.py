@@ -1,0 +1,79 @@
+"""ΔWOB index, vibration length, force-controlled mode and SimResult (issue 4, test 7)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from aotsim import solver
+from aotsim.friction import WallFriction
+from aotsim.wob import build_result, delta_wob, vibration_length
+
+EA, RHOA, V_ROP = 4.0e8, 30.0, 0.02
+
+
+def _tool_run(f0, mode="displacement"):
+    ch = solver.straight_chain(600.0, 2.0, inclination=math.pi / 2, q=300.0, ea=EA,
+                               linear_mass=RHOA, tool_distance=100.0, tool_stiffness=5e8)
+    wf = WallFriction(model="coulomb", mu_c=0.25, mu_s=0.25)
+    dr = solver.Drive(v_rop=V_ROP, wob=20e3, force_amplitude=f0, frequency=16.0, mode=mode)
+    pb = solver.make_problem(ch, wf, dr, settle_time=1.0, averaging_cycles=16, contact="study")
+    st, el = solver.simulate(pb)
+    r = build_result(pb, st, el)
+    j = ch.tool
+    return r, 0.5 * (r.v_max[j] - r.v_min[j])
+
+
+def test_delta_wob_and_vibration_length_rules():
+    pre = np.array([0.0, 10.0, 10.0, 10.0])
+    avg = np.array([0.0, 10.0, 9.95, 5.0])
+    assert delta_wob(pre, avg) == pytest.approx(5.05)
+    # only the node whose friction fell by more than 1 % counts (9.95 is a 0.5 % drop)
+    assert vibration_length(pre, avg, np.array([0.5, 1.0, 1.0, 0.5])) == 0.5
+
+
+def test_7_coulomb_delta_wob_needs_velocity_reversal():
+    """Below the sliding velocity the string never stops: friction and ΔWOB unchanged."""
+    r_lo, amp_lo = _tool_run(500.0)
+    r_hi, amp_hi = _tool_run(5000.0)
+    assert amp_lo < V_ROP < amp_hi, f"tool velocity amplitudes {amp_lo:.4f}, {amp_hi:.4f} m/s"
+    assert abs(r_lo.delta_wob) < 1e-6 * r_lo.friction_pre_total, (
+        f"ΔWOB = {r_lo.delta_wob:.3e} N at amplitude {amp_lo:.4f} < v = {V_ROP} m/s")
+    assert r_lo.vibration_length == 0.0
+    assert r_hi.delta_wob > 0.02 * r_hi.friction_pre_total, (
+        f"ΔWOB = {r_hi.delta_wob:.1f} N at amplitude {amp_hi:.4f} > v = {V_ROP} m/s "
+        f"(friction {r_hi.friction_pre_total:.0f} N)")
+    assert r_hi.vibration_length > 100.0, r_hi.vibration_length
+    # displacement mode: the friction relief shows up as extra hook load
+    gain = r_hi.hookload_avg - r_hi.hookload_pre
+    assert abs(gain - r_hi.delta_wob) < 0.02 * r_hi.delta_wob, (gain, r_hi.delta_wob)
+
+
+@pytest.mark.slow
+def test_force_mode_wob_increase_matches_delta_wob_index():
+    r, amp = _tool_run(10e3, mode="force")
+    sim = r.delta_wob_simulated
+    assert r.hookload_avg == pytest.approx(r.hookload_pre)
+    assert sim > 0 and abs(sim - r.delta_wob) < 0.05 * r.delta_wob, (
+        f"simulated WOB increase {sim:.1f} N vs ΔWOB index {r.delta_wob:.1f} N")
+
+
+def test_simresult_outputs(tmp_path):
+    r, _ = _tool_run(2000.0)
+    d = r.to_dict()
+    keys = {"delta_wob_N", "vibration_length_m", "hookload_pre_N", "hookload_avg_N", "wob_N",
+            "friction_pre_N", "friction_avg_N", "nodes", "steps", "dt_s", "ds_m", "simulated_s",
+            "elapsed_s", "node_updates_per_s", "friction_model", "params_source"}
+    assert keys <= set(d), keys - set(d)
+    json.dumps(r.to_dict(arrays=True))
+    df = r.to_pandas()
+    assert {"hook_load", "wob", "bit_velocity", "excitation"} <= set(df.columns)
+    assert len(df) == len(r.t) and np.all(np.diff(df.index.values) > 0)
+    paths = r.plot(tmp_path)
+    assert [p.name for p in paths] == ["profiles.png", "velocity_envelope.png", "histories.png"]
+    assert all(p.stat().st_size > 1000 for p in paths)
+    with pytest.raises(Exception):
+        r.delta_wob = 0.0  # frozen
