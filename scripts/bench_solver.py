@@ -1,0 +1,101 @@
+"""Benchmark of the axial solver on the JHW-X case (one run, single thread).
+
+Prints ns per node-update for
+  * the solver kernel with Stribeck friction (stick/slip update included),
+  * the solver kernel with Stribeck + Dahl friction (one state per node),
+  * a bare wave-equation stencil (no friction, no damping): the floor,
+  * a straightforward numpy time loop of the same physics (the solver's numpy twin),
+and the ratios. Target: Stribeck ≤ 2 ns/node-update and ≤ 5x the bare stencil.
+
+    .venv/bin/python scripts/bench_solver.py [--steps 20000] [--numpy-steps 300]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
+
+from aotsim import solver  # noqa: E402
+from aotsim.case import load_case  # noqa: E402
+from aotsim.friction import WallFriction  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CASE = os.path.join(ROOT, "datasets", "wells", "jhw-x.toml")
+
+STRIBECK = WallFriction(model="stribeck", mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0,
+                        source="bench")
+DAHL = WallFriction(model="stribeck+dahl", mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0,
+                    sigma0_per_n=2e3, source="bench")
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _stencil(u, u_old, c2, nsteps):
+    n = u.shape[0]
+    for _ in range(nsteps):
+        for i in range(1, n - 1):
+            u_old[i] = 2.0 * u[i] - u_old[i] + c2 * (u[i + 1] - 2.0 * u[i] + u[i - 1])
+        u, u_old = u_old, u
+    return u[n // 2]
+
+
+def _time_kernel(pb, steps: int, backend: str = "numba", repeats: int = 3) -> float:
+    """Best ns per node-update over ``repeats`` runs of ``steps`` steps."""
+    consts, sc, ic, st = solver._arrays(pb)
+    fn = solver._kernel if backend == "numba" else solver._numpy_steps
+    args = lambda n0, k: (st.U, st.Ub, st.v, st.fs, st.dv, st.g, *consts, sc, ic, n0, k,  # noqa
+                          st.rec, st.facc, st.uacc, st.vmin, st.vmax, st.acc, st.status)
+    fn(*args(0, 2))  # compile / warm up
+    best = np.inf
+    for r in range(repeats):
+        t = time.perf_counter()
+        fn(*args(0, steps))
+        best = min(best, time.perf_counter() - t)
+    return best / (steps * pb.chain.n) * 1e9
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--numpy-steps", type=int, default=300)
+    a = ap.parse_args()
+    case = load_case(CASE)
+    pb_s = solver.problem_from_case(case, STRIBECK)
+    pb_d = solver.problem_from_case(case, DAHL)
+    n = pb_s.chain.n
+    # averaging window off for the timing (it runs over the last cycles only)
+    ns_str = _time_kernel(solver.replace(pb_s, window=(0, 0)), a.steps)
+    ns_str_win = _time_kernel(solver.replace(pb_s, window=(0, 10**12)), a.steps)
+    ns_dahl = _time_kernel(solver.replace(pb_d, window=(0, 0)), max(a.steps // 4, 100))
+    ns_np = _time_kernel(solver.replace(pb_s, window=(0, 0)), a.numpy_steps, "numpy", 1)
+    u = np.zeros(n)
+    u[n // 2] = 1e-3
+    uo = u.copy()
+    _stencil(u.copy(), uo.copy(), 0.81, 2)
+    best = np.inf
+    for _ in range(3):
+        t = time.perf_counter()
+        _stencil(u.copy(), uo.copy(), 0.81, a.steps)
+        best = min(best, time.perf_counter() - t)
+    ns_bare = best / (a.steps * n) * 1e9
+    print(f"JHW-X: {n} nodes, dt = {pb_s.dt:.4g} s, {a.steps} steps per timing (best of 3)")
+    print(f"  bare wave stencil (floor)          {ns_bare:7.2f} ns/node-update")
+    print(f"  solver, stribeck (stick/slip)      {ns_str:7.2f} ns/node-update "
+          f"({ns_str / ns_bare:.1f}x bare)")
+    print(f"  solver, stribeck, averaging on     {ns_str_win:7.2f} ns/node-update "
+          f"({ns_str_win / ns_bare:.1f}x bare)")
+    print(f"  solver, stribeck + dahl            {ns_dahl:7.2f} ns/node-update "
+          f"({ns_dahl / ns_bare:.1f}x bare)")
+    print(f"  numpy time loop, stribeck          {ns_np:7.2f} ns/node-update "
+          f"({ns_np / ns_str:.1f}x the kernel)")
+    ok = ns_str <= 2.0 and ns_str <= 5.0 * ns_bare
+    print(f"target (stribeck <= 2 ns and <= 5x bare): {'met' if ok else 'NOT met'}")
+
+
+if __name__ == "__main__":
+    main()
