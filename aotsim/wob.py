@@ -215,7 +215,7 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
     return SimResult(
         delta_wob=delta_wob(f_pre, f_avg),
         vibration_length=vibration_length(f_pre, f_avg, ch.length),
-        hookload_pre=st.hookload, hookload_avg=float(state.acc[1] / nw), wob_pre=dr.wob,
+        hookload_pre=float(st.hookload), hookload_avg=float(state.acc[1] / nw), wob_pre=dr.wob,
         wob_avg=float(state.acc[2] / nw), friction_pre_total=float(f_pre.sum()),
         friction_avg_total=float(f_avg.sum()), t=rec[:, 0].copy(), signals=sig, s=ch.s.copy(),
         node_length=ch.length.copy(), friction_pre=f_pre.copy(), friction_avg=f_avg,
