@@ -1,0 +1,99 @@
+"""Tests of the compare / diagnose / explain commands through click's CliRunner."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from aotfit import synth
+from aotfit.cli_diagnose import COMMANDS, compare, diagnose, explain
+
+pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
+
+TRUTH = dict(mu_c=0.25, mu_s=0.35, v_s=5e-4, delta=1.0, c_v=150.0)
+
+
+@pytest.fixture(scope="module")
+def log_path(tmp_path_factory):
+    d = tmp_path_factory.mktemp("logs")
+    log = synth.tribometer("stribeck+viscous", TRUTH, velocities_mm_s=(0.1, 0.3, 1.0, 3.0, 6.0),
+                           stage_duration=30, seed=4)
+    return str(synth.write(log, d / "tri.csv"))
+
+
+def run(cmd, args):
+    return CliRunner().invoke(cmd, args, catch_exceptions=False)
+
+
+def test_commands_are_exported():
+    assert [c.name for c in COMMANDS] == ["compare", "diagnose", "explain"]
+
+
+def test_compare_json_is_one_object(log_path):
+    r = run(compare, [log_path, "--model", "coulomb", "--model", "stribeck+viscous", "--json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["best"] == "stribeck+viscous"
+    assert [m["model"] for m in doc["models"]] == ["coulomb", "stribeck+viscous"]
+    assert set(doc["models"][1]["metrics"]) == {"rmse", "nrmse", "aic", "bic", "cv_rmse"}
+
+
+def test_compare_text(log_path):
+    r = run(compare, [log_path, "--model", "coulomb", "--model", "stribeck"])
+    assert r.exit_code == 0 and "best (lowest BIC): stribeck" in r.stdout
+
+
+def test_diagnose_text_json_apply_and_report(log_path, tmp_path):
+    r = run(diagnose, [log_path, "--model", "stribeck"])
+    assert r.exit_code == 0, r.output
+    assert "verdict: missing: viscous" in r.stdout
+    assert "aotfit fit" in r.stdout and "--model stribeck+viscous" in r.stdout
+    rep = tmp_path / "d.html"
+    r = run(diagnose, [log_path, "--model", "stribeck", "--json", "--apply", "--report", str(rep),
+                       "--png-dir", str(tmp_path / "png")])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["verdict"] == "missing: viscous"
+    assert doc["findings"][0]["effect"] == "viscous"
+    assert doc["applied"]["model"] == "stribeck+viscous"
+    assert rep.read_text().startswith("<!DOCTYPE html>")
+    assert (tmp_path / "png" / "time.png").exists()
+
+
+def test_explain_prints_one_line_per_step(log_path):
+    r = run(explain, [log_path, "--model", "coulomb", "--max-steps", "3"])
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.strip().splitlines()
+    assert lines[0].startswith("coulomb:")
+    assert lines[1].startswith("stribeck:") and "added stribeck" in lines[1]
+    assert lines[2].startswith("stribeck+viscous:") and "added viscous" in lines[2]
+    assert lines[-1].startswith("verdict: adequate")
+    r = run(explain, [log_path, "--model", "coulomb", "--max-steps", "1", "--json"])
+    doc = json.loads(r.stdout)
+    assert [s["added"] for s in doc["steps"]] == [None, "stribeck"]
+    assert doc["verdict"] == "missing: viscous"
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--model", "stribek"], "unknown term"),
+    (["--model", "stribeck+"], "empty term"),
+])
+def test_bad_spec_is_one_line_and_exit_2(log_path, args, needle):
+    r = CliRunner().invoke(diagnose, [log_path, *args])
+    assert r.exit_code == 2
+    assert needle in r.stderr and r.stderr.count("\n") == 1
+    assert "Traceback" not in r.output and r.stdout == ""
+
+
+def test_bad_log_is_one_line_and_exit_2(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time [s],velocity [m/s]\n0,x\n")
+    for cmd, extra in ((diagnose, ["--model", "coulomb"]), (compare, ["--model", "coulomb"]),
+                       (explain, [])):
+        r = CliRunner().invoke(cmd, [str(bad), *extra, "--json"])
+        assert r.exit_code == 2, r.output
+        assert r.stderr.startswith("aotfit: error:") and r.stdout == ""
+    r = CliRunner().invoke(diagnose, [str(tmp_path / "missing.csv"), "--model", "coulomb"])
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1
