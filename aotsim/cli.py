@@ -197,5 +197,15 @@ def hookload(case: str, measured: str | None, points: int, as_json: bool) -> Non
                    f"mean error {mm['mean_abs_error_pct']:.2f} %")
 
 
+def _add_field_commands() -> None:
+    """``wob`` and ``sweep`` live in :mod:`aotsim.cli_field` (ΔWOB per combination, sweeps)."""
+    from aotsim.cli_field import COMMANDS
+
+    for cmd in COMMANDS:
+        main.add_command(cmd)
+
+
+_add_field_commands()
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -54,6 +54,8 @@ def truth(steel: str, fluid: str, rock: str, replicate: int) -> dict[str, float]
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "datasets" / "logs"))
+    ap.add_argument("--stage-duration", type=float, default=STAGE_DURATION,
+                    help="seconds per velocity stage (the real protocol: 180)")
     args = ap.parse_args()
     out = Path(args.out)
     (out / "tribometer").mkdir(parents=True, exist_ok=True)
@@ -65,7 +67,8 @@ def main() -> None:
             for rep in (1, 2, 3):
                 p = truth(steel, fluid, rock, rep)
                 meta = {"steel": steel, "fluid": fluid, "rock": rock, "replicate": rep}
-                log = synth.tribometer("stribeck+viscous", p, seed=n, stage_duration=STAGE_DURATION,
+                log = synth.tribometer("stribeck+viscous", p, seed=n,
+                                       stage_duration=args.stage_duration,
                                        rate=RATE, stroke=STROKE, normal_load=NORMAL_LOAD,
                                        noise=NOISE, meta=meta, include_position=False)
                 path = out / "tribometer" / f"{steel}_{fluid}_{rock}_r{rep}.csv"

@@ -249,12 +249,15 @@ MODELS = {
 }
 
 
-@pytest.mark.parametrize("fast", [True, False], ids=["fast", "exact"])
-@pytest.mark.parametrize("name", list(MODELS))
+# coulomb has no separate fast form: its exact path is the only one
+_KERNEL_CASES = [(n, f) for n in MODELS for f in (True, False)
+                 if f or MODELS[n].level_id != 0]
+
+
+@pytest.mark.parametrize("name,fast", _KERNEL_CASES,
+                         ids=[f"{n}-{'fast' if f else 'exact'}" for n, f in _KERNEL_CASES])
 def test_9_kernel_equals_numpy_twin(name, fast):
     wf = MODELS[name]
-    if not fast and wf.level_id == 0:
-        pytest.skip("coulomb has no fast form")
     ch = solver.straight_chain(120.0, 2.0, inclination=math.radians(80), q=300.0, ea=EA,
                                linear_mass=RHOA, tool_distance=40.0, tool_stiffness=5e8,
                                shear_coefficient=20.0)
