@@ -119,7 +119,8 @@ def test_grid_convergence_and_depth_sweep():
 
 def _welleng_hookloads(case, station_step: float = 10.0) -> dict[str, float]:
     """Hook loads from welleng's TorqueDrag for the case's survey, string and mud."""
-    from welleng.torque_drag import TorqueDrag  # test dependency: a missing install fails
+    import welleng  # a test dependency (pyproject [test]): a missing install fails
+    from welleng.torque_drag import TorqueDrag
 
     well = case.well
     md = np.unique(np.r_[np.arange(0.0, well.total_depth, station_step), well.md])
