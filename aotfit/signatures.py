@@ -275,7 +275,7 @@ def sig_viscous(f, e, pred, level):
     nonpos = np.flatnonzero(gm[np.argsort(sp)] <= 0)
     first = int(nonpos[-1]) + 1 if nonpos.size else 0
     onset = (f" above {_speed_text(np.sort(sp)[first])}"
-             if slope > 0 and 0 < first < len(sp) else "")
+             if slope > 0 and 0 < first < len(sp) - 1 else "")
     u = f.unit
     text = (f"the residual rises linearly with |v|{onset}: {slope * 1e-3:+.3g} {u} per mm/s "
             f"(linear correlation {r:+.2f}), reaching {_q(gm[top], u)} at {_speed_text(sp[top])}")

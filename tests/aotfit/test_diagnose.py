@@ -253,3 +253,26 @@ def test_diagnose_considers_user_terms(user_term):
     assert d.verdict == "missing: sqrt_viscous", [(f.effect, f.delta_bic) for f in d.tested]
     assert "accounts for" in d.top.evidence
     assert d.top.cv_rmse_after < 0.6 * d.top.cv_rmse_before
+
+
+def test_walkthrough_example_runs(tmp_path, request):
+    """examples/diagnose_walkthrough.py: coulomb -> stribeck -> stribeck+viscous."""
+    import runpy
+    from pathlib import Path
+
+    from aotfit.models import base
+
+    path = Path(request.config.rootpath) / "examples" / "diagnose_walkthrough.py"
+    mod = runpy.run_path(str(path))
+    try:
+        verdicts = mod["main"](tmp_path / "out")
+    finally:
+        for name in ("sqrt_viscous",):
+            REGISTRY.pop(name, None)
+            if name in base._ORDER:
+                base._ORDER.remove(name)
+    assert verdicts["coulomb"] == "missing: stribeck"
+    assert verdicts["stribeck"] == "missing: viscous"
+    assert verdicts["stribeck+viscous"] == "adequate"
+    assert verdicts["explain"] == "stribeck+viscous"
+    assert (tmp_path / "out" / "explain.html").exists()
