@@ -179,7 +179,7 @@ def _quiet_pyswarms():
 
 
 def _pso(model, data, space, seed, n_particles, iters, max_samples, progress):
-    sub = data.decimate(max_samples) if model.is_static and not model.has("rate_state") else data
+    sub = data.decimate(max_samples) if _pointwise(model) else data
     counter = {"nfev": 0}
     bar = _progress_bar(iters, f"PSO {model.spec}") if progress else None
 
@@ -204,6 +204,11 @@ def _pso(model, data, space, seed, n_particles, iters, max_samples, progress):
     return space.from_unit(np.clip(pos, 0, 1)), counter["nfev"], len(opt.cost_history)
 
 
+def _pointwise(model: Model) -> bool:
+    """Static and stateless: the prediction at a sample depends on that sample alone."""
+    return model.is_static and not model.has("rate_state")
+
+
 def _progress_bar(total, desc):
     from tqdm import tqdm
 
@@ -224,7 +229,7 @@ def _guess(model: Model, data: FitData) -> np.ndarray:
     return model.vector(values)
 
 
-def _lsq(model, data, space, start, max_nfev):
+def _lsq(model, data, space, start, max_nfev, covariance=True):
     import lmfit
 
     params = lmfit.Parameters()
@@ -251,6 +256,8 @@ def _lsq(model, data, space, start, max_nfev):
     out = lmfit.minimize(residual, params, method="least_squares", max_nfev=max_nfev,
                          x_scale="jac")
     x = to_values(out.params)
+    if not covariance:
+        return x, None, bool(out.success), str(out.message), int(out.nfev)
     internal = np.array([out.params[p.name].value for p in space.specs])
     r0 = residual(out.params)
     cov_internal, n_jac = _covariance(lambda z: residual(_with(out.params, space.specs, z)),
@@ -421,7 +428,13 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
         x = model.vector(dict(start)) if start else _guess(model, data)
     cov = None
     if "lsq" in method:
-        x, cov, ok, msg, n = _lsq(model, data, space, x, lsq_max_nfev or 200 * (model.k + 1))
+        max_nfev = lsq_max_nfev or 200 * (model.k + 1)
+        if _pointwise(model) and data.n > 2 * pso_max_samples:
+            # converge on the decimated samples first, then polish on all of them
+            x, _, _, _, n = _lsq(model, data.decimate(pso_max_samples), space, x, max_nfev,
+                                 covariance=False)
+            nfev += n
+        x, cov, ok, msg, n = _lsq(model, data, space, x, max_nfev)
         nfev += n
         success = ok
         messages.append(f"least squares: {msg}")
