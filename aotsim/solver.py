@@ -112,6 +112,14 @@ class SolverOptions:
         Use the vectorisable Stribeck form (:mod:`aotfit.models.fast`).
     check_every : int
         Steps between NaN / blow-up scans.
+    steady_tol : float or None
+        Run until the averaging window is steady (see :func:`simulate`): the
+        remaining drift of ΔWOB, estimated from the creep of the bit, below
+        ``steady_tol`` × ΔWOB. ``None``: one window right after ``settle_time``
+        (the fixed rule; fast, but not steady on a long string).
+    max_settle_time : float
+        Longest settle time [s] the steady rule may use; a run that is still
+        creeping then is flagged (``SimResult.settled`` False, a note).
     """
 
     ds: float | None = None
@@ -127,6 +135,8 @@ class SolverOptions:
     backend: str = "numba"
     fast: bool = True
     check_every: int = 64
+    steady_tol: float | None = 0.01
+    max_settle_time: float = 200.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,6 +226,8 @@ class Problem:
     check_every: int = 64
     contact: str = "soft_string"
     meta: dict = field(default_factory=dict)
+    steady_tol: float | None = None     # None: fixed window; else run until steady
+    max_settle_time: float = 200.0      # [s] cap of the steady rule
 
 
 # =========================================================================== geometry
@@ -745,15 +757,20 @@ def make_problem(chain: Chain, wf: WallFriction, drive: Drive, *, dt: float | No
                  cfl_safety: float = 0.9, settle_time: float = 5.0, averaging_cycles: int = 10,
                  simulate_time: float | None = None, contact: str = "soft_string",
                  records_per_period: int = 32, fast: bool = True, check_every: int = 64,
-                 meta: dict | None = None) -> Problem:
+                 meta: dict | None = None, steady_tol: float | None = None,
+                 max_settle_time: float = 200.0) -> Problem:
     """Steady state, stability check, time step and averaging window for a chain.
 
     The time step: ``dt`` if given (above the limit → :class:`UnstableStepError`),
     else ``cfl_safety`` × limit rounded down so one excitation period is a
     whole number of steps P. Averaging window: from the first period boundary
     at or after ``settle_time``, ``averaging_cycles`` periods (P steps each);
-    with a given ``dt`` P = round(1/(f·dt)).
+    with a given ``dt`` P = round(1/(f·dt)). With ``steady_tol`` the window
+    is moved later until the run is steady (:func:`simulate`); ``window`` and
+    ``n_steps`` are then the earliest ones.
     """
+    if steady_tol is not None and not steady_tol > 0:
+        raise CaseError(f"steady_tol must be > 0 or None, got {steady_tol!r}", key="steady_tol")
     if drive.mode not in MODES:
         raise CaseError(f"mode must be one of {MODES}, got {drive.mode!r}", key="mode")
     steady = steady_state(chain, wf, drive, contact, fast)
@@ -786,7 +803,8 @@ def make_problem(chain: Chain, wf: WallFriction, drive: Drive, *, dt: float | No
                    sigma0_node=wf.sigma0_per_n * nl, sigma1_node=wf.sigma1_per_n * nl, dt=dt,
                    dt_max=dt_max, limit=limit, n_steps=n_steps, window=(start, end),
                    record_every=rec_every, fast=fast, check_every=check_every, contact=contact,
-                   meta=dict(meta or {}))
+                   meta=dict(meta or {}), steady_tol=steady_tol,
+                   max_settle_time=max(float(max_settle_time), start * dt))
 
 
 @dataclass
@@ -806,6 +824,9 @@ class _State:
     vmax: np.ndarray
     acc: np.ndarray
     status: np.ndarray
+    window: tuple[int, int] = (0, 0)
+    n_steps: int = 0
+    steady: dict = field(default_factory=dict)
 
 
 def _arrays(pb: Problem) -> tuple[tuple, np.ndarray, np.ndarray, _State]:
@@ -830,12 +851,17 @@ def _arrays(pb: Problem) -> tuple[tuple, np.ndarray, np.ndarray, _State]:
                    pb.record_every, pb.window[0], pb.window[1], pb.check_every], dtype=np.int64)
     U = np.zeros(n + 2)
     U[1:n + 1] = st.u
-    nrec = (pb.n_steps - 1) // pb.record_every + 1
+    nmax = pb.n_steps
+    if pb.steady_tol is not None:
+        per = pb.window[1] - pb.window[0]
+        nmax = max(nmax, int(math.ceil(pb.max_settle_time / dt - 1e-9)) + 2 * per)
+    nrec = (nmax - 1) // pb.record_every + 1
     rec = np.full((nrec, _NREC), np.nan)
     state = _State(U=U, Ub=U.copy(), v=np.full(n, dr.v_rop), fs=st.state.copy(),
                    dv=st.friction * b, g=g0.copy(), rec=rec, facc=np.zeros(n),
                    uacc=np.zeros(n), vmin=np.full(n, np.inf), vmax=np.full(n, -np.inf),
-                   acc=np.zeros(4), status=np.zeros(3, dtype=np.int64))
+                   acc=np.zeros(4), status=np.zeros(3, dtype=np.int64), window=pb.window,
+                   n_steps=pb.n_steps)
     return consts, sc, ic, state
 
 
@@ -847,6 +873,21 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
     ``u0``/``v0`` replace the steady initial displacements / velocities (for
     verification runs); ``observer(state)`` is called after every chunk of
     ``chunk`` steps (``state.U[1:-1]`` displacements, ``state.v`` velocities).
+
+    Steady rule (``pb.steady_tol`` set): after ``settle_time`` the run goes on
+    in blocks of ``averaging_cycles`` periods. Friction relief makes the lower
+    string creep ahead of the hook until the string has stretched to the new
+    mean tension; while it creeps, its mean sliding speed exceeds ROP and the
+    mean friction of the vibrating part is higher than in the steady state
+    (μN·(2/π)·asin(v̄/V) for Coulomb), so ΔWOB is too low. Per block k the
+    solver records ΔWOB_k and the bit's creep r_k = (mean bit velocity − ROP)/ROP
+    (zero when steady). ΔWOB is close to linear in r near the steady state, so
+    the remaining drift is estimated by the secant through block k and the
+    block at half the elapsed time j: drift = (ΔWOB_k − ΔWOB_j)·r_k/(r_j − r_k).
+    The run stops at the first block with |r_k| ≤ 0.5 and |drift| ≤
+    steady_tol·max(|ΔWOB_k|, 1e-3·friction total); that block is the averaging
+    window. At ``max_settle_time`` it stops anyway and ``state.steady["settled"]``
+    is False.
 
     Raises
     ------
@@ -863,22 +904,74 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
         s.v[:] = v0
     step = _kernel if backend == "numba" else _numpy_steps
     t0 = _time.perf_counter()
-    done = 0
-    while done < pb.n_steps:
-        k = min(chunk, pb.n_steps - done)
-        step(s.U, s.Ub, s.v, s.fs, s.dv, s.g, *consts, sc, ic, done, k, s.rec, s.facc, s.uacc,
-             s.vmin, s.vmax, s.acc, s.status)
-        if s.status[0] != 0:
-            what = "non-finite (NaN) velocity" if s.status[0] == 1 else (
-                f"node speed above {V_BLOWUP:g} m/s (blow-up)")
-            raise SimulationError(f"{what}; check dt, the friction parameters and the loads",
-                                  step=int(s.status[1]), node=int(s.status[2]),
-                                  time=float(s.status[1]) * pb.dt)
-        done += k
-        if observer is not None:
-            observer(s)
-        if progress is not None:
-            progress(k)
+    pos = [0]
+
+    def advance(to: int) -> None:
+        while pos[0] < to:
+            k = min(chunk, to - pos[0])
+            step(s.U, s.Ub, s.v, s.fs, s.dv, s.g, *consts, sc, ic, pos[0], k, s.rec, s.facc,
+                 s.uacc, s.vmin, s.vmax, s.acc, s.status)
+            if s.status[0] != 0:
+                what = "non-finite (NaN) velocity" if s.status[0] == 1 else (
+                    f"node speed above {V_BLOWUP:g} m/s (blow-up)")
+                raise SimulationError(f"{what}; check dt, the friction parameters and the loads",
+                                      step=int(s.status[1]), node=int(s.status[2]),
+                                      time=float(s.status[1]) * pb.dt)
+            pos[0] += k
+            if observer is not None:
+                observer(s)
+            if progress is not None:
+                progress(k)
+
+    n = pb.chain.n
+    dr = pb.drive
+    v_ref = abs(dr.v_rop) if dr.v_rop != 0 else 1e-3
+    if pb.steady_tol is None:
+        start, end = pb.window
+        advance(start)
+        u_bit0 = s.U[n]
+        advance(end)
+        creep = ((s.U[n] - u_bit0) / ((end - start) * pb.dt) - dr.v_rop) / v_ref
+        advance(pb.n_steps)
+        s.steady = {"settled": None, "creep": creep, "drift": math.nan, "history": ()}
+        return s, _time.perf_counter() - t0
+    start, end = pb.window
+    block = end - start
+    f_pre = pb.steady.friction
+    scale_min = 1e-3 * float(np.abs(f_pre).sum())
+    nmax = max(end, int(math.ceil(pb.max_settle_time / pb.dt - 1e-9)) + block)
+    advance(start)
+    hist: list[tuple[float, float, float]] = []   # (t_end, ΔWOB, creep)
+    settled, drift = False, math.inf
+    while True:
+        ic[7], ic[8] = start, start + block
+        s.facc[:] = 0.0
+        s.uacc[:] = 0.0
+        s.vmin[:] = np.inf
+        s.vmax[:] = -np.inf
+        s.acc[:3] = 0.0
+        u_bit0 = s.U[n]
+        advance(start + block)
+        nw = s.acc[0]
+        dwob = float(np.sum(f_pre - s.facc / nw))
+        creep = ((s.U[n] - u_bit0) / (block * pb.dt) - dr.v_rop) / v_ref
+        hist.append(((start + block) * pb.dt, dwob, creep))
+        if len(hist) >= 2:
+            t_half = 0.5 * hist[-1][0]
+            j = min(range(len(hist) - 1), key=lambda i: abs(hist[i][0] - t_half))
+            _, dj, rj = hist[j]
+            drift = (dwob - dj) * creep / (rj - creep) if rj != creep else (
+                0.0 if creep == 0.0 else math.inf)
+            tol = pb.steady_tol * max(abs(dwob), scale_min)
+            if abs(creep) <= 0.5 and abs(drift) <= tol:
+                settled = True
+        if settled or start + 2 * block > nmax:
+            break
+        start += block
+    s.window = (start, start + block)
+    s.n_steps = start + block
+    s.steady = {"settled": settled, "creep": hist[-1][2], "drift": drift,
+                "history": tuple(hist)}
     return s, _time.perf_counter() - t0
 
 
@@ -913,7 +1006,8 @@ def problem_from_case(case: Any, params: Mapping[str, Any] | WallFriction | None
                         averaging_cycles=num["averaging_cycles"],
                         simulate_time=num["simulate_time"], contact=contact,
                         records_per_period=opts.records_per_period, fast=opts.fast,
-                        check_every=opts.check_every, meta={"case": case.name})
+                        check_every=opts.check_every, meta={"case": case.name},
+                        steady_tol=opts.steady_tol, max_settle_time=opts.max_settle_time)
 
 
 def run(case: Any, params: Mapping[str, Any] | WallFriction | None = None,

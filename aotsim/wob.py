@@ -94,6 +94,10 @@ class SimResult:
     mode: str
     tool_balance_residual: float
     notes: tuple[str, ...] = field(default=())
+    settled: bool | None = None
+    creep: float = float("nan")
+    drift: float = float("nan")
+    settle_history: tuple[tuple[float, float, float], ...] = field(default=(), repr=False)
 
     @property
     def simulated_time(self) -> float:
@@ -131,6 +135,10 @@ class SimResult:
             "params_source": self.params_source,
             "mode": self.mode,
             "delta_wob_simulated_N": self.delta_wob_simulated,
+            "settled": self.settled,
+            "creep": self.creep,
+            "drift_N": self.drift,
+            "window_s": list(self.window),
         }
         if arrays:
             for k in ("s", "node_length", "friction_pre", "friction_avg", "normal", "v_min",
@@ -208,7 +216,15 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
     u_avg = state.uacc / nw
     f_pre = st.friction
     tension_avg = ch.k_right[:-1] * np.diff(u_avg)
-    rec = state.rec
+    window = getattr(state, "window", None) or pb.window
+    n_steps = getattr(state, "n_steps", 0) or pb.n_steps
+    rec = state.rec[:(n_steps - 1) // pb.record_every + 1]
+    steady = getattr(state, "steady", None) or {}
+    notes = list(wf.notes)
+    if steady.get("settled") is False:
+        notes.append(f"not steady by max_settle_time: the bit still creeps at "
+                     f"{steady['creep']:+.1%} of ROP; ΔWOB may still change by about "
+                     f"{steady['drift']:.3g} N")
     sig = {name: rec[:, k].copy() for k, name in enumerate(RECORD_FIELDS) if name != "t"}
     period = 1.0 / dr.frequency
     s_link = 0.5 * (ch.s[1:] + ch.s[:-1])
@@ -222,8 +238,11 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
         normal=st.normal.copy(), v_min=state.vmin.copy(), v_max=state.vmax.copy(),
         s_link=s_link, tension_pre=st.tension.copy(), tension_avg=tension_avg,
         u_final=state.U[1:ch.n + 1].copy(), v_final=state.v.copy(), dt=pb.dt,
-        dt_max=pb.dt_max, stability_limit=pb.limit, ds=ch.ds, steps=pb.n_steps, nodes=ch.n,
-        window=(pb.window[0] * pb.dt, pb.window[1] * pb.dt),
-        cycles=int(round((pb.window[1] - pb.window[0]) * pb.dt / period)), elapsed=elapsed,
+        dt_max=pb.dt_max, stability_limit=pb.limit, ds=ch.ds, steps=n_steps, nodes=ch.n,
+        window=(window[0] * pb.dt, window[1] * pb.dt),
+        cycles=int(round((window[1] - window[0]) * pb.dt / period)), elapsed=elapsed,
         friction_model=wf.model, params_source=wf.source, mode=dr.mode,
-        tool_balance_residual=float(state.acc[3]), notes=tuple(wf.notes))
+        tool_balance_residual=float(state.acc[3]), notes=tuple(notes),
+        settled=steady.get("settled"), creep=float(steady.get("creep", float("nan"))),
+        drift=float(steady.get("drift", float("nan"))),
+        settle_history=tuple(steady.get("history", ())))
