@@ -77,3 +77,34 @@ def test_simresult_outputs(tmp_path):
     assert all(p.stat().st_size > 1000 for p in paths)
     with pytest.raises(Exception):
         r.delta_wob = 0.0  # frozen
+
+
+def test_averaging_window_is_steady_creep_and_convergence():
+    """The window must wait until the lower string has stopped creeping ahead of the hook.
+
+    After the friction relief the string below the tool slides faster than ROP
+    until it has stretched to the new mean tension; while it creeps, the mean
+    friction of the vibrating part is higher than in the steady state. The old
+    fixed window (1.5 s on short.toml) sat in that transient: the bit at 3.3× ROP
+    and ΔWOB 16.6 kN against 25.3 kN steady. The default steady rule must give
+    the steady value and report the creep it saw.
+    """
+    from pathlib import Path
+
+    from aotsim.case import load_case
+
+    case = load_case(Path(__file__).parent / "data" / "short.toml")
+    fixed = solver.run(case, steady_tol=None)
+    ref = solver.run(case, steady_tol=None, settle_time=60.0)
+    auto = solver.run(case)
+    assert abs(ref.creep) < 0.01, f"reference run still creeps at {ref.creep:+.3f}"
+    assert fixed.creep > 1.0, f"fixed window creep {fixed.creep:+.3f} (expected the transient)"
+    assert auto.settled and abs(auto.creep) < 0.1, (auto.settled, auto.creep)
+    err = abs(auto.delta_wob - ref.delta_wob) / ref.delta_wob
+    assert err < 0.015, (
+        f"steady rule ΔWOB {auto.delta_wob:.0f} N (window {auto.window[0]:.2f} s, creep "
+        f"{auto.creep:+.3f}) vs {ref.delta_wob:.0f} N after 60 s; fixed 1.5 s window gave "
+        f"{fixed.delta_wob:.0f} N")
+    # the steady state: every node's mean velocity is ROP, so the hook load carries ΔWOB
+    gain = ref.hookload_avg - ref.hookload_pre
+    assert abs(gain - ref.delta_wob) < 0.01 * ref.delta_wob, (gain, ref.delta_wob)
