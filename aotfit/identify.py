@@ -352,17 +352,22 @@ def metrics(y: np.ndarray, pred: np.ndarray, k: int, w: np.ndarray | None = None
     }
 
 
-def _warnings(model, x, stderr, corr, target) -> list[str]:
+def _warnings(model, x, stderr, corr, target, space) -> list[str]:
+    """At-bound, identifiability and correlation warnings.
+
+    "At a bound" means within 0.1 % of the *search box* (the span the data make
+    sense of: for c_v or f0 far narrower than the hard bounds) of a hard bound.
+    """
     out = []
     for i, p in enumerate(model.param_specs):
         unit = p.unit_for(target)
         u = "" if unit == "-" else f" {unit}"
         if p.log:
-            span = math.log10(p.upper) - math.log10(p.lower)
+            span = math.log10(space.box_hi[i]) - math.log10(space.box_lo[i])
             pos = math.log10(max(x[i], 1e-300))
             lo, hi = math.log10(p.lower), math.log10(p.upper)
         else:
-            span, pos, lo, hi = p.upper - p.lower, x[i], p.lower, p.upper
+            span, pos, lo, hi = space.box_hi[i] - space.box_lo[i], x[i], p.lower, p.upper
         if abs(pos - lo) <= 1e-3 * span and p.lower != 0.0:
             out.append(f"{p.name} = {x[i]:.4g}{u} is at its lower bound {p.lower:g}")
         elif abs(pos - lo) <= 1e-3 * span and x[i] > 0.0:
@@ -455,8 +460,8 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
     unit_target = data.target
     params = {p.name: ParamValue(float(x[i]), stderr[i], p.unit_for(unit_target))
               for i, p in enumerate(model.param_specs)}
-    warns = _warnings(model, x, stderr, corr, unit_target) if "lsq" in method else \
-        _warnings(model, x, [0.0] * model.k, None, unit_target)
+    warns = _warnings(model, x, stderr, corr, unit_target, space) if "lsq" in method else \
+        _warnings(model, x, [0.0] * model.k, None, unit_target, space)
     if not success:
         warns.insert(0, "the fit did not converge: " + "; ".join(messages))
     return FitResult(

@@ -29,9 +29,9 @@ from aotfit.models import Series, parse_spec
 DEFAULT_STAGES_MM_S = (0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0)
 
 
-def _truth(model, params, t, v, normal, steady=False, v_eps=None):
+def _truth(model, params, t, v, normal, steady=False, v_eps=None, n_ref=None):
     model = parse_spec(model)
-    series = Series.from_segments([(t, v, normal)], steady=steady, v_eps=v_eps)
+    series = Series.from_segments([(t, v, normal)], steady=steady, v_eps=v_eps, n_ref=n_ref)
     return model.evaluate(model.vector(dict(params)), series)
 
 
@@ -46,7 +46,7 @@ def tribometer(model: str, params: Mapping[str, float], *,
                normal_load: float | Sequence[float] = 40.0, reversal: float = 0.1,
                noise: float = 0.005, normal_noise: float = 0.001, seed: int = 0,
                meta: Mapping[str, object] | None = None,
-               include_position: bool = True) -> Log:
+               include_position: bool = True, n_ref: float | None = None) -> Log:
     """A velocity-stepped reciprocating tribometer log.
 
     Parameters
@@ -57,6 +57,9 @@ def tribometer(model: str, params: Mapping[str, float], *,
     stroke : stroke length [m]. normal_load : [N]; a sequence gives one load per stage.
     reversal : ε of the reversal smoothing (fraction of a stroke spent reversing ≈ ε/π).
     noise, normal_noise : relative noise of the friction and normal force channels.
+    n_ref : reference load of a ``load_exponent`` truth [N] (default: the log's median
+        load). Give the same value to every log of a load series, so that the series
+        follows one law; a fit then uses the median over all its logs.
     """
     rng = np.random.default_rng(seed)
     n_stage = int(round(stage_duration * rate))
@@ -74,7 +77,7 @@ def tribometer(model: str, params: Mapping[str, float], *,
     t = np.concatenate(ts)
     v = np.concatenate(vs)
     normal = np.concatenate(ns)
-    force = _truth(model, params, t, v, normal)
+    force = _truth(model, params, t, v, normal, n_ref=n_ref)
     columns = {
         "time": t,
         "velocity": v,
@@ -94,15 +97,18 @@ def shaker(model: str, params: Mapping[str, float], *, frequency: float = 10.0,
            amplitude: float = 2e-4, drive_velocity: float = 0.0, duration: float = 3.0,
            rate: float = 2000.0, normal_load: float = 40.0, noise: float = 0.005,
            normal_noise: float = 0.001, seed: int = 0,
-           meta: Mapping[str, object] | None = None) -> Log:
-    """A shaker-rig log: sinusoidal slip of amplitude A [m] at f [Hz] on a drive v_d [m/s]."""
+           meta: Mapping[str, object] | None = None, n_ref: float | None = None) -> Log:
+    """A shaker-rig log: sinusoidal slip of amplitude A [m] at f [Hz] on a drive v_d [m/s].
+
+    ``n_ref`` as for :func:`tribometer`.
+    """
     rng = np.random.default_rng(seed)
     t = np.arange(int(round(duration * rate))) / rate
     w = 2 * np.pi * frequency
     x = drive_velocity * t + amplitude * np.sin(w * t)
     v = drive_velocity + amplitude * w * np.cos(w * t)
     normal = np.full_like(t, normal_load)
-    force = _truth(model, params, t, v, normal)
+    force = _truth(model, params, t, v, normal, n_ref=n_ref)
     columns = {
         "time": t,
         "displacement": x,

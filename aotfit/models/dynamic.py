@@ -12,8 +12,11 @@ so no step-size limit applies:
 - Rate-and-state aging law dθ/dt = 1 - |v|·θ/d_c:
   θ -> θ·e^(-r) + Δt·(1 - e^(-r))/r with r = |v|·Δt/d_c.
 
-The sliding increment of a step is the trapezoid Δx = (v_{k-1} + v_k)·Δt/2; the
-level and the velocity are taken at the end of the step. A test compares every
+The sliding increment of a step is the trapezoid Δx = (v_{k-1} + v_k)·Δt/2; when
+the velocity changes sign inside the step it is split at the zero crossing of the
+linear velocity and taken as two slips (forward, then back), so a reversal
+between two samples still reverses the state. The level and the velocity are
+taken at the end of the step. A test compares every
 scheme with a fine ``solve_ivp`` integration.
 """
 
@@ -134,13 +137,20 @@ def _dahl_step_ref(force, level, dx, sigma0, alpha):
     return level * s * (1 - u_new)
 
 
+def _slips(ctx, k: int) -> tuple[float, ...]:
+    """The slip of step k, in two parts when the velocity reverses inside the step."""
+    after = ctx.dx_after[k]
+    return (ctx.dx[k] - after, after) if after != 0 else (ctx.dx[k],)
+
+
 def dahl_ref(level: np.ndarray, ctx, p: dict) -> np.ndarray:
     out = np.empty_like(level)
     for lo, hi in ctx.segments():
         force = level[lo] * ctx.direction[lo]
         out[lo] = force
         for k in range(lo + 1, hi):
-            force = _dahl_step_ref(force, level[k], ctx.dx[k], p["sigma0"], p["alpha"])
+            for slip in _slips(ctx, k):
+                force = _dahl_step_ref(force, level[k], slip, p["sigma0"], p["alpha"])
             out[k] = force
     return out
 
@@ -188,9 +198,11 @@ def lugre_ref(level: np.ndarray, ctx, p: dict) -> np.ndarray:
     for lo, hi in ctx.segments():
         z = level[lo] * ctx.direction[lo] / s0
         for k in range(lo, hi):
-            if k > lo and ctx.dx[k] != 0 and level[k] > 0:
-                z_ss = np.sign(ctx.dx[k]) * level[k] / s0
-                z = z_ss + (z - z_ss) * np.exp(-s0 * abs(ctx.dx[k]) / level[k])
+            if k > lo and level[k] > 0:
+                for slip in _slips(ctx, k):
+                    if slip != 0:
+                        z_ss = np.sign(slip) * level[k] / s0
+                        z = z_ss + (z - z_ss) * np.exp(-s0 * abs(slip) / level[k])
             zdot = ctx.v[k] - s0 * abs(ctx.v[k]) * z / level[k] if level[k] > 0 else 0.0
             out[k] = s0 * z + s1 * zdot
     return out

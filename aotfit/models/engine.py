@@ -69,6 +69,11 @@ class Series:
     dt : time step to the previous sample, 0 at a segment's first sample [s]
     v : sliding velocity [m/s]
     dx : slip increment of the step, trapezoid (v_{k-1}+v_k)·dt/2 [m]
+    dx_after : the part of ``dx`` after a reversal inside the step (0 without one) [m]:
+        with v linear over the step, the slip before the zero crossing is
+        v_{k-1}·τ/2 and after it v_k·(dt−τ)/2, τ = dt·v_{k-1}/(v_{k-1}−v_k); dynamic
+        terms take the two parts as two steps, so a reversal between two samples
+        still reverses the state (coarse tribometer sampling)
     normal : normal force [N] (ones for coefficient targets)
     starts : segment boundaries, ``starts[i]:starts[i+1]`` (last entry = length)
     v_eps : velocity resolution used to smooth a static model's sign [m/s]
@@ -85,12 +90,17 @@ class Series:
     v_eps: float
     n_ref: float = 1.0
     steady: bool = False
+    dx_after: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.dx_after is None:
+            object.__setattr__(self, "dx_after", np.zeros_like(self.dx))
 
     @classmethod
     def from_segments(cls, segments, *, v_eps: float | None = None, n_ref: float | None = None,
                       steady: bool = False) -> "Series":
         """Build from ``[(t, v, normal), ...]``, one tuple per log."""
-        ts, dts, vs, dxs, ns, starts = [], [], [], [], [], [0]
+        ts, dts, vs, dxs, dxas, ns, starts = [], [], [], [], [], [], [0]
         for t, v, normal in segments:
             t = np.asarray(t, dtype=float)
             v = np.asarray(v, dtype=float)
@@ -98,6 +108,13 @@ class Series:
             dt = np.diff(t_rel, prepend=t_rel[0])
             dx = np.zeros_like(v)
             dx[1:] = 0.5 * (v[1:] + v[:-1]) * dt[1:]
+            dxa = np.zeros_like(v)
+            va, vb = v[:-1], v[1:]
+            cross = np.flatnonzero(va * vb < 0) + 1
+            tau = dt[cross] * v[cross - 1] / (v[cross - 1] - v[cross])
+            dxa[cross] = 0.5 * v[cross] * (dt[cross] - tau)
+            dx[cross] = 0.5 * v[cross - 1] * tau + dxa[cross]
+            dxas.append(dxa)
             ts.append(t_rel)
             dts.append(dt)
             vs.append(v)
@@ -112,7 +129,8 @@ class Series:
             nz = np.abs(n_all[n_all != 0])
             n_ref = float(np.median(nz)) if nz.size else 1.0
         return cls(np.concatenate(ts), np.concatenate(dts), v_all, np.concatenate(dxs), n_all,
-                   np.asarray(starts, dtype=np.int64), float(v_eps), float(n_ref), steady)
+                   np.asarray(starts, dtype=np.int64), float(v_eps), float(n_ref), steady,
+                   np.concatenate(dxas))
 
     def __len__(self) -> int:
         return len(self.v)
@@ -135,11 +153,13 @@ class Series:
         t = self.t[idx].copy()
         dt = self.dt[idx].copy()
         dx = self.dx[idx].copy()
+        dxa = self.dx_after[idx].copy()
         for lo in starts[:-1]:  # t keeps the test time (drift depends on it)
             dt[lo] = 0.0
             dx[lo] = 0.0
+            dxa[lo] = 0.0
         return Series(t, dt, self.v[idx].copy(), dx, self.normal[idx].copy(), starts,
-                      self.v_eps, self.n_ref, self.steady)
+                      self.v_eps, self.n_ref, self.steady, dxa)
 
 
 def velocity_resolution(v: np.ndarray) -> float:
@@ -160,7 +180,7 @@ def velocity_resolution(v: np.ndarray) -> float:
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def forward(plan, ix, p, t, dt, v, dx, normal, starts, consts, out):
+def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, consts, out):
     """Fused numba evaluation of a built-in model; writes the friction force into ``out``."""
     v_eps = consts[0]
     n_ref = consts[1]
@@ -212,14 +232,23 @@ def forward(plan, ix, p, t, dt, v, dx, normal, starts, consts, out):
                 if k == lo:
                     force = level * d
                 else:
-                    force = dahl_step(force, level, dx[k], p[ix[SIGMA0]], p[ix[ALPHA]])
+                    if dxa[k] != 0.0:  # a reversal inside the step: two slips
+                        force = dahl_step(force, level, dx[k] - dxa[k], p[ix[SIGMA0]],
+                                          p[ix[ALPHA]])
+                        force = dahl_step(force, level, dxa[k], p[ix[SIGMA0]], p[ix[ALPHA]])
+                    else:
+                        force = dahl_step(force, level, dx[k], p[ix[SIGMA0]], p[ix[ALPHA]])
                 f = force
             else:
                 s0 = p[ix[SIGMA0]]
                 if k == lo:
                     z = level * d / s0
                 else:
-                    z = lugre_step(z, level, dx[k], s0)
+                    if dxa[k] != 0.0:
+                        z = lugre_step(z, level, dx[k] - dxa[k], s0)
+                        z = lugre_step(z, level, dxa[k], s0)
+                    else:
+                        z = lugre_step(z, level, dx[k], s0)
                 f = lugre_force(z, vk, level, s0, p[ix[SIGMA1]])
             if plan[P_VISC] == 1:
                 f += p[ix[C_V]] * vk
@@ -228,11 +257,11 @@ def forward(plan, ix, p, t, dt, v, dx, normal, starts, consts, out):
             out[k] = f
 
 
-def _sse_rows(plan, ix, P, t, dt, v, dx, normal, starts, consts, y, w, out):
+def _sse_rows(plan, ix, P, t, dt, v, dx, dxa, normal, starts, consts, y, w, out):
     n = v.shape[0]
     for i in prange(P.shape[0]):
         buf = np.empty(n)
-        forward(plan, ix, P[i], t, dt, v, dx, normal, starts, consts, buf)
+        forward(plan, ix, P[i], t, dt, v, dx, dxa, normal, starts, consts, buf)
         s = 0.0
         for k in range(n):
             r = w[k] * (buf[k] - y[k])
@@ -258,6 +287,7 @@ class Context:
         self.dt = series.dt
         self.v = series.v
         self.dx = series.dx
+        self.dx_after = series.dx_after
         self.normal = series.normal
         self.speed = np.abs(series.v)
         self.v_eps = series.v_eps

@@ -132,8 +132,8 @@ class Model:
             return engine.forward_reference(self.terms, self.as_dict(p), series)
         plan, ix = self._plan(series.steady)
         out = np.empty(len(series))
-        engine.forward(plan, ix, p, series.t, series.dt, series.v, series.dx, series.normal,
-                       series.starts, _consts(series), out)
+        engine.forward(plan, ix, p, series.t, series.dt, series.v, series.dx, series.dx_after,
+                       series.normal, series.starts, _consts(series), out)
         return out
 
     def evaluate_reference(self, values, series: engine.Series) -> np.ndarray:
@@ -149,8 +149,8 @@ class Model:
             plan, ix = self._plan(series.steady)
             kernel = (engine.sse_batch if P.shape[0] * len(series) >= engine.PARALLEL_MIN_WORK
                       else engine.sse_batch_serial)
-            kernel(plan, ix, P, series.t, series.dt, series.v, series.dx, series.normal,
-                   series.starts, _consts(series), y, w, out)
+            kernel(plan, ix, P, series.t, series.dt, series.v, series.dx, series.dx_after,
+                   series.normal, series.starts, _consts(series), y, w, out)
             return out
         for i, p in enumerate(P):
             with np.errstate(all="ignore"):

@@ -215,3 +215,30 @@ def test_builtin_names_cannot_be_taken():
     t = Term(name="stribeck", role="additive", params=(), reference=lambda ctx, p: 0 * ctx.v)
     with pytest.raises(ModelSpecError, match="already registered"):
         register(t)
+
+
+def test_reversal_between_two_samples_still_reverses_dynamic_states():
+    """Coarse sampling (a reversal inside one step) agrees with a fine integration."""
+    import dataclasses
+
+    fine_t = np.linspace(0, 2.0, 40001)
+    coarse_t = fine_t[::400]  # 50 samples per second, like a slow tribometer channel
+    model = parse_spec("coulomb+dahl")
+    vals = dict(mu_c=0.25, sigma0=5e6, alpha=1.0)  # pre-sliding 2 µm: far below one step's slip
+
+    def run(t, split=True):
+        s = np.sin(2 * np.pi * 1.3 * t + 0.3)  # reciprocating: reversals shorter than a step
+        v = 5e-3 * s / np.sqrt(s**2 + 0.02**2)
+        s = Series.from_segments([(t, v, 40.0)])
+        if not split:
+            s = dataclasses.replace(s, dx_after=np.zeros_like(s.dx))
+        return model.evaluate(vals, s), model.evaluate_reference(vals, s)
+
+    fine, _ = run(fine_t)
+    coarse, coarse_ref = run(coarse_t)
+    np.testing.assert_allclose(coarse, coarse_ref, rtol=1e-12, atol=1e-12)
+    err = np.max(np.abs(coarse - fine[::400])) / 10.0
+    unsplit, _ = run(coarse_t, split=False)
+    err_unsplit = np.max(np.abs(unsplit - fine[::400])) / 10.0
+    assert err < 0.1, f"split slips: max error {err:.3f} of the level"
+    assert err_unsplit > 1.5, f"the trapezoid alone reverses late here ({err_unsplit:.3f})"
