@@ -67,6 +67,8 @@ JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 #: a node speed above this [m/s] is reported as a blow-up (steel yields near 30 m/s)
 V_BLOWUP = 1.0e3
+#: steady rule: largest creep of the bit over the window, relative to ROP
+CREEP_TOL = 0.1
 #: recorded signals, one column each (state at t_n; velocities at t_n + Δt/2)
 RECORD_FIELDS = ("t", "hook_load", "wob", "bit_displacement", "bit_velocity", "excitation",
                  "tool_force_upper", "tool_force_lower", "tension_above_tool",
@@ -853,7 +855,7 @@ def _arrays(pb: Problem) -> tuple[tuple, np.ndarray, np.ndarray, _State]:
     U[1:n + 1] = st.u
     nmax = pb.n_steps
     if pb.steady_tol is not None:
-        per = pb.window[1] - pb.window[0]
+        per = min(pb.window[1] - pb.window[0], pb.n_steps)
         nmax = max(nmax, int(math.ceil(pb.max_settle_time / dt - 1e-9)) + 2 * per)
     nrec = (nmax - 1) // pb.record_every + 1
     rec = np.full((nrec, _NREC), np.nan)
@@ -940,8 +942,18 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
     f_pre = pb.steady.friction
     scale_min = 1e-3 * float(np.abs(f_pre).sum())
     nmax = max(end, int(math.ceil(pb.max_settle_time / pb.dt - 1e-9)) + block)
+    ch = pb.chain
+    # slowest transit hook -> bit (tool spring skipped); the window spans two round trips
+    lin = 0.5 * (ch.mass[1:] + ch.mass[:-1]) / ch.ds
+    kk = ch.k_right[:-1]
+    link = np.ones(kk.size, bool)
+    if ch.tool >= 0:
+        link[ch.tool] = False
+    transit = float(np.sum(ch.ds * np.sqrt(lin[link] / (kk[link] * ch.ds))))
+    nspan = max(1, int(math.ceil(4.0 * transit / (block * pb.dt) - 1e-9)))
     advance(start)
-    hist: list[tuple[float, float, float]] = []   # (t_end, ΔWOB, creep)
+    blocks: list[tuple] = []     # per block: (t_end, u_bit_start, facc, uacc, vmin, vmax, acc)
+    hist: list[tuple[float, float, float]] = []   # per window: (t_end, ΔWOB, creep)
     settled, drift = False, math.inf
     while True:
         ic[7], ic[8] = start, start + block
@@ -952,26 +964,41 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
         s.acc[:3] = 0.0
         u_bit0 = s.U[n]
         advance(start + block)
-        nw = s.acc[0]
-        dwob = float(np.sum(f_pre - s.facc / nw))
-        creep = ((s.U[n] - u_bit0) / (block * pb.dt) - dr.v_rop) / v_ref
-        hist.append(((start + block) * pb.dt, dwob, creep))
-        if len(hist) >= 2:
+        blocks.append(((start + block) * pb.dt, u_bit0, s.facc.copy(), s.uacc.copy(),
+                       s.vmin.copy(), s.vmax.copy(), s.acc[:3].copy()))
+        if len(blocks) > nspan:
+            blocks.pop(0)
+        if len(blocks) == nspan:
+            span_t = nspan * block * pb.dt
+            facc = sum(b[2] for b in blocks)
+            nw = sum(b[6][0] for b in blocks)
+            dwob = float(np.sum(f_pre - facc / nw))
+            creep = ((s.U[n] - blocks[0][1]) / span_t - dr.v_rop) / v_ref
+            hist.append(((start + block) * pb.dt, dwob, creep))
             t_half = 0.5 * hist[-1][0]
-            j = min(range(len(hist) - 1), key=lambda i: abs(hist[i][0] - t_half))
+            j = min(range(len(hist)), key=lambda i: abs(hist[i][0] - t_half))
             _, dj, rj = hist[j]
-            drift = (dwob - dj) * creep / (rj - creep) if rj != creep else (
-                0.0 if creep == 0.0 else math.inf)
+            if j == len(hist) - 1:
+                drift = math.inf
+            else:
+                drift = (dwob - dj) * creep / (rj - creep) if rj != creep else (
+                    0.0 if creep == 0.0 else math.inf)
             tol = pb.steady_tol * max(abs(dwob), scale_min)
-            if abs(creep) <= 0.5 and abs(drift) <= tol:
+            if abs(creep) <= CREEP_TOL and abs(drift) <= tol:
                 settled = True
         if settled or start + 2 * block > nmax:
             break
         start += block
-    s.window = (start, start + block)
+    # the averaging window: the last nspan blocks (whole periods, two round trips)
+    s.facc[:] = sum(b[2] for b in blocks)
+    s.uacc[:] = sum(b[3] for b in blocks)
+    s.vmin[:] = np.min([b[4] for b in blocks], axis=0)
+    s.vmax[:] = np.max([b[5] for b in blocks], axis=0)
+    s.acc[:3] = sum(b[6] for b in blocks)
+    s.window = (start + block - len(blocks) * block, start + block)
     s.n_steps = start + block
-    s.steady = {"settled": settled, "creep": hist[-1][2], "drift": drift,
-                "history": tuple(hist)}
+    s.steady = {"settled": settled, "creep": hist[-1][2] if hist else math.nan,
+                "drift": drift, "history": tuple(hist)}
     return s, _time.perf_counter() - t0
 
 
