@@ -58,6 +58,13 @@ class Numerics:
         Number of oscillator periods averaged after settling.
     simulate_time : float or None
         Total simulated time [s]; ``None`` → settle + averaging cycles.
+    steady_tol : float or None
+        The solver runs past ``settle_time`` until the averaging window is
+        steady: the remaining drift of ΔWOB (estimated from the creep of the
+        bit) below ``steady_tol`` × ΔWOB. ``None``: one window right after
+        ``settle_time`` (not steady on a long string; see docs/solver.md).
+    max_settle_time : float
+        Cap [s] of the steady rule; a run still creeping then is flagged.
     """
 
     ds: float = 1.0
@@ -66,6 +73,8 @@ class Numerics:
     settle_time: float = 5.0
     averaging_cycles: int = 10
     simulate_time: float | None = None
+    steady_tol: float | None = 0.01
+    max_settle_time: float = 200.0
 
     def time_step(self, wave_speed_max: float, ds: float | None = None) -> float:
         """Stable explicit step [s] for the largest wave speed c_max [m/s].
@@ -163,7 +172,9 @@ _TABLES: dict[str, dict[str, dict[str, Any]]] = {
                  "cfl_safety": _q("", 0.9, positive=True, maximum=1.0),
                  "settle_time": _q("s", 5.0, minimum=0.0),
                  "averaging_cycles": {"kind": "i", "default": 10},
-                 "simulate_time": _q("s", None, positive=True)},
+                 "simulate_time": _q("s", None, positive=True),
+                 "steady_tol": _q("", 0.01, positive=True),
+                 "max_settle_time": _q("s", 200.0, positive=True)},
     "friction": {"model": _s("coulomb"), "contact": _s("soft_string", CONTACT_MODELS),
                  "params": {"kind": "t", "default": None}},
 }

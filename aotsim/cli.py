@@ -124,8 +124,16 @@ def run(case: str, params: str | None, db: str | None, combo: str | None, mode: 
         from tqdm import tqdm
 
         bar = tqdm(total=pb.n_steps, unit="step", desc="aotsim", file=sys.stderr)
+
+    def advance(k: int) -> None:
+        # the steady rule may run past the planned steps: grow the bar's total
+        if bar.n + k > bar.total:
+            bar.total = bar.n + k + max(k, pb.n_steps // 4)
+            bar.refresh()
+        bar.update(k)
+
     try:
-        state, elapsed = simulate(pb, progress=bar.update if bar is not None else None)
+        state, elapsed = simulate(pb, progress=advance if bar is not None else None)
     finally:
         if bar is not None:
             bar.close()

@@ -114,14 +114,16 @@ class SolverOptions:
         Use the vectorisable Stribeck form (:mod:`aotfit.models.fast`).
     check_every : int
         Steps between NaN / blow-up scans.
-    steady_tol : float or None
+    steady_tol : float, None or "case"
         Run until the averaging window is steady (see :func:`simulate`): the
         remaining drift of ΔWOB, estimated from the creep of the bit, below
         ``steady_tol`` × ΔWOB. ``None``: one window right after ``settle_time``
-        (the fixed rule; fast, but not steady on a long string).
-    max_settle_time : float
+        (the fixed rule; fast, but not steady on a long string). ``"case"``
+        (default): the case's ``numerics.steady_tol`` (0.01 unless set).
+    max_settle_time : float or None
         Longest settle time [s] the steady rule may use; a run that is still
         creeping then is flagged (``SimResult.settled`` False, a note).
+        ``None``: the case's ``numerics.max_settle_time`` (200 s unless set).
     """
 
     ds: float | None = None
@@ -137,8 +139,8 @@ class SolverOptions:
     backend: str = "numba"
     fast: bool = True
     check_every: int = 64
-    steady_tol: float | None = 0.01
-    max_settle_time: float = 200.0
+    steady_tol: float | None | str = "case"
+    max_settle_time: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -1034,7 +1036,11 @@ def problem_from_case(case: Any, params: Mapping[str, Any] | WallFriction | None
                         simulate_time=num["simulate_time"], contact=contact,
                         records_per_period=opts.records_per_period, fast=opts.fast,
                         check_every=opts.check_every, meta={"case": case.name},
-                        steady_tol=opts.steady_tol, max_settle_time=opts.max_settle_time)
+                        steady_tol=(getattr(case.numerics, "steady_tol", 0.01)
+                                    if opts.steady_tol == "case" else opts.steady_tol),
+                        max_settle_time=(getattr(case.numerics, "max_settle_time", 200.0)
+                                         if opts.max_settle_time is None
+                                         else opts.max_settle_time))
 
 
 def run(case: Any, params: Mapping[str, Any] | WallFriction | None = None,

@@ -298,3 +298,16 @@ def test_per_fluid_tables_override_the_base_fluid(tmp_path):
     raw["fluids"] = {"WBM": {"viscosty": 0.01}}
     with pytest.raises(CaseError, match=r"fluids\.WBM\.viscosty.*viscosity"):
         build_case(raw, src)
+
+
+def test_steady_rule_keys_reach_the_solver():
+    from aotsim.solver import SolverOptions, problem_from_case
+
+    src = Path(__file__).resolve().parent / "data" / "short.toml"
+    case = load_case(src, {"numerics.steady_tol": 0.05, "numerics.max_settle_time": "30 s"})
+    assert case.numerics.steady_tol == 0.05 and case.numerics.max_settle_time == 30.0
+    pb = problem_from_case(case)
+    assert pb.steady_tol == 0.05 and pb.max_settle_time == 30.0
+    pb = problem_from_case(case, options=SolverOptions(steady_tol=None))
+    assert pb.steady_tol is None  # an explicit option wins over the case
+    assert problem_from_case(load_case(src)).steady_tol == 0.01
