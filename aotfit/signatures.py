@@ -23,6 +23,7 @@ Two products:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -175,6 +176,9 @@ def partitions(f: Features) -> list[tuple[str, list[tuple[str, np.ndarray]]]]:
         idx = np.clip(np.searchsorted(edges, f.t, side="right") - 1, 0, 4)
         out.append(("time", [(f"test time {edges[i]:.3g}–{edges[i + 1]:.3g} s", idx == i)
                              for i in range(5)]))
+    if len(f.data.logs) > 1:
+        out.append(("log", [(f"log {Path(lg.path).name}", f.log_index == i)
+                            for i, lg in enumerate(f.data.logs)]))
     groups = f.load_groups()
     if np.unique(groups).size > 1:
         regs = []
@@ -212,9 +216,54 @@ def where(data: FitData, residual: np.ndarray, *, features: Features | None = No
         if cands:
             best.append(max(cands, key=lambda c: c[0]))
     hot = [r for lift, r in best if lift >= LIFT]
+    scatter = replicate_scatter(f, np.asarray(residual, dtype=float))
+    if scatter is not None:
+        hot.append(scatter)
     if not hot and best:
         hot = [max(best, key=lambda c: c[0])[1]]
     return sorted(hot, key=lambda r: -r.share)[:max_regions]
+
+
+#: per-log level differences are reported when they carry this share of the squared error
+SCATTER_SHARE = 0.2
+
+
+def replicate_scatter(f: Features, residual: np.ndarray) -> Region | None:
+    """Differences in level between the logs (replicate scatter), when they matter.
+
+    The part of the squared error that per-log (and, with stages, per-log-and-stage)
+    mean residuals explain. No term of a model shared by all logs can remove it,
+    and with whole logs held out it dominates the cross-validated rmse; a finding
+    can then improve the fit of every log (ΔBIC) yet hardly the prediction of an
+    unseen one.
+    """
+    if len(f.data.logs) < 2:
+        return None
+    total = float(np.dot(residual, residual)) or 1.0
+    # a level difference is odd in v: group by log, stage and sliding direction
+    stage = np.round(f.stage).astype(np.int64) if f.has_stages else 0
+    key = (f.log_index * 100_000 + stage) * 2 + (f.sgn > 0)
+    _, inv, counts = np.unique(key, return_inverse=True, return_counts=True)
+    means = np.bincount(inv, weights=residual) / counts
+    # what remains of those means once the groups are pooled over the logs is misfit of
+    # the shared model, not scatter between the logs
+    pooled_key = stage * 2 + (f.sgn > 0)
+    _, pinv, pcounts = np.unique(pooled_key, return_inverse=True, return_counts=True)
+    pooled = np.bincount(pinv, weights=residual) / pcounts
+    between = means[inv] - pooled[pinv]
+    share = float(np.dot(between, between)) / total
+    if share < SCATTER_SHARE:
+        return None
+    odd = residual * f.sgn
+    per_log = np.bincount(f.log_index, weights=odd) / np.bincount(f.log_index)
+    level = float(np.mean(np.abs(f.data.y))) or 1.0
+    spread = float(np.ptp(per_log))
+    return Region(f"friction-level differences between the logs (replicate scatter: the "
+                  f"logs' mean residual along the sliding direction spans {spread:.3g} "
+                  f"{f.unit}, {100 * spread / level:.1f} % of the mean friction; no term "
+                  "shared by the logs removes it, and with whole logs held out it weighs on "
+                  "the cross-validated rmse)",
+                  share, float(np.sqrt(np.mean(between**2))), 1.0, "logs")
 
 
 # ---------------------------------------------------------------------------- signatures

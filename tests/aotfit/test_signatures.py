@@ -82,3 +82,23 @@ def test_generic_signature_for_user_terms():
     e = np.array([1.0, -1.0, 2.0])
     sig = contribution_signature("mine", -e, 0.9 * e)
     assert sig.strength == pytest.approx(0.99) and "99 %" in sig.text
+
+
+def test_replicate_scatter_is_named_when_the_logs_differ_in_level():
+    from aotfit.identify import fit
+
+    truth = dict(mu_c=0.2, mu_s=0.28, v_s=1e-3, delta=1.0)
+
+    def regions(scales):
+        logs = [synth.tribometer("stribeck", {k: (v * sc if k.startswith("mu") else v)
+                                              for k, v in truth.items()},
+                                 seed=i, stage_duration=8.0) for i, sc in enumerate(scales)]
+        data = prepare(logs)
+        res = fit("stribeck", data, seed=0)
+        return where(data, res.residuals)
+
+    scattered = [r for r in regions([0.98, 1.0, 1.02]) if r.partition == "logs"]
+    assert scattered and scattered[0].share > 0.5, scattered
+    assert "replicate scatter" in scattered[0].region and "4.0 %" in scattered[0].region
+    same = [r for r in regions([1.0, 1.0, 1.0]) if r.partition == "logs"]
+    assert not same, same
