@@ -90,13 +90,12 @@ def diagnose_report(logs_dir: Path, out: Path, seed: int) -> Path | None:
     _say(f"  verdict for stribeck on {DIAGNOSE_COMBO}: {diag.verdict}")
     for f in diag.findings[:3]:
         _say(f"    {f.effect}: ΔBIC {f.delta_bic:.0f}, rmse {f.rmse_before:.4g} → {f.rmse_after:.4g} N")
-    try:
-        from aotfit.report import diagnosis_report
-    except ImportError:
-        _say("  (aotfit.report not available: no HTML)")
-        return None
+    for r in diag.where[:2]:
+        _say(f"    {r.sentence()}")
+    from aotfit.report import write_report
+
     path = out / f"diagnose_{steel}_{fluid}_{rock}.html"
-    diagnosis_report(diag, path)
+    write_report(diag, path, title=f"Diagnosis of stribeck on {DIAGNOSE_COMBO}")
     return path
 
 
