@@ -8,8 +8,6 @@ are imported inside the commands so that ``aotfit --help`` starts quickly.
 
 from __future__ import annotations
 
-import json
-import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -17,6 +15,8 @@ from typing import Any
 import click
 
 from aotfit import __version__
+from aotfit.jsonout import dumps as _dump
+from aotfit.jsonout import jsonable as _jsonable
 
 
 class _Group(click.Group):
@@ -32,22 +32,6 @@ class _Group(click.Group):
                 raise
             click.echo(f"aotfit: error: {exc}", err=True)
             ctx.exit(2)
-
-
-def _dump(obj: Any) -> str:
-    return json.dumps(_jsonable(obj), indent=2, allow_nan=False)
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if hasattr(obj, "item") and callable(obj.item):  # numpy scalars
-        return _jsonable(obj.item())
-    return obj
 
 
 def _show_progress(as_json: bool) -> bool:

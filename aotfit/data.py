@@ -88,7 +88,6 @@ def _target_of(logs: list[Log]) -> str:
 
 def _cycle_blocks(log: Log) -> np.ndarray:
     """Block id per sample: vibration cycles (shaker) or stages/strokes (tribometer)."""
-    n = log.n_rows
     if log.kind == "shaker":
         f = log.meta.get("frequency")
         if f:

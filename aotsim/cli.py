@@ -12,11 +12,12 @@ and nothing else; the progress bar appears only on a terminal and never with
 from __future__ import annotations
 
 import json
-import math
 import sys
 from typing import Any
 
 import click
+
+from aotfit.jsonout import jsonable
 
 EXIT_BAD_INPUT = 2
 
@@ -55,19 +56,6 @@ def _is_input_error(exc: Exception) -> bool:
 def _fail(msg: str) -> None:
     click.echo("aotsim: error: " + " ".join(str(msg).split()), err=True)
     sys.exit(EXIT_BAD_INPUT)
-
-
-def _clean(obj: Any) -> Any:
-    """JSON-safe: numpy scalars to floats, non-finite floats to None."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -140,7 +128,7 @@ def run(case: str, params: str | None, db: str | None, combo: str | None, mode: 
     res = build_result(pb, state, elapsed)
     if plots:
         res.plot(plots)
-    out = _clean(res.to_dict())
+    out = jsonable(res.to_dict())
     if as_json:
         click.echo(json.dumps(out))
         return
@@ -189,7 +177,7 @@ def hookload(case: str, measured: str | None, points: int, as_json: bool) -> Non
                            "mean_abs_error_pct": cmp["mean_abs_error_pct"], "n": cmp["n"]}
     else:
         out["measured"] = None
-    out = _clean(out)
+    out = jsonable(out)
     if as_json:
         click.echo(json.dumps(out))
         return

@@ -8,29 +8,12 @@ JSON object; bad input exits with code 2 and one line on stderr (the group in
 
 from __future__ import annotations
 
-import json
-import math
 import sys
 from pathlib import Path
-from typing import Any
 
 import click
 
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if hasattr(obj, "item") and callable(obj.item):
-        return _jsonable(obj.item())
-    return obj
-
-
-def _dump(obj: Any) -> str:
-    return json.dumps(_jsonable(obj), indent=2, allow_nan=False)
+from aotfit.jsonout import dumps as _dump
 
 
 def load_sets(db_path: str | None, params_file: str | None, model: str | None) -> tuple[dict, str]:

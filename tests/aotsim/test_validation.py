@@ -13,7 +13,6 @@ what the model gives, not what the studies found, where the two differ.
 from __future__ import annotations
 
 import json
-import math
 from collections import defaultdict
 from pathlib import Path
 
