@@ -40,11 +40,22 @@ def _show_progress(as_json: bool) -> bool:
 
 def log_options(f):
     """Options shared by every command that reads logs."""
-    f = click.option("--drop-nan", is_flag=True, help="Drop rows with missing values instead of refusing the log.")(f)
-    f = click.option("--unsigned-force", is_flag=True,
-                     help="The force column holds magnitudes: take its sign from the velocity.")(f)
-    f = click.option("--terms", "terms_file", type=click.Path(dir_okay=False),
-                     help="Python file defining extra friction terms (see docs/models.md).")(f)
+    f = click.option(
+        "--drop-nan",
+        is_flag=True,
+        help="Drop rows with missing values instead of refusing the log.",
+    )(f)
+    f = click.option(
+        "--unsigned-force",
+        is_flag=True,
+        help="The force column holds magnitudes: take its sign from the velocity.",
+    )(f)
+    f = click.option(
+        "--terms",
+        "terms_file",
+        type=click.Path(dir_okay=False),
+        help="Python file defining extra friction terms (see docs/models.md).",
+    )(f)
     return f
 
 
@@ -68,18 +79,40 @@ def main() -> None:
 @main.command()
 @click.argument("logs", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("--model", "spec", required=True, help="Model spec, e.g. 'stribeck+viscous'.")
-@click.option("--method", type=click.Choice(["pso+lsq", "pso", "lsq"]), default="pso+lsq",
-              show_default=True, help="Global search, local refinement, or both.")
+@click.option(
+    "--method",
+    type=click.Choice(["pso+lsq", "pso", "lsq"]),
+    default="pso+lsq",
+    show_default=True,
+    help="Global search, local refinement, or both.",
+)
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the particle swarm.")
 @click.option("--stages", is_flag=True, help="Fit per-stage steady means of tribometer logs.")
-@click.option("--db", "db_path", default="aotfit.sqlite", show_default=True,
-              help="Parameter database to store the fit in.")
+@click.option(
+    "--db",
+    "db_path",
+    default="aotfit.sqlite",
+    show_default=True,
+    help="Parameter database to store the fit in.",
+)
 @click.option("--no-db", is_flag=True, help="Do not store the fit.")
 @click.option("--out", type=click.Path(dir_okay=False), help="Also write the JSON result here.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @log_options
-def fit(logs, spec, method, seed, stages, db_path, no_db, out, as_json, terms_file,
-        unsigned_force, drop_nan):
+def fit(
+    logs,
+    spec,
+    method,
+    seed,
+    stages,
+    db_path,
+    no_db,
+    out,
+    as_json,
+    terms_file,
+    unsigned_force,
+    drop_nan,
+):
     """Fit MODEL to LOGS (jointly: shared parameters) and store it in the database."""
     from aotfit.identify import fit as run_fit
     from aotfit.models import parse_spec
@@ -88,22 +121,38 @@ def fit(logs, spec, method, seed, stages, db_path, no_db, out, as_json, terms_fi
     model = parse_spec(spec) if not terms_file else None
     read = read_inputs(logs, terms_file, unsigned_force, drop_nan)
     model = model or parse_spec(spec)
-    result = run_fit(model, read, method=method, seed=seed, stages=stages,
-                     progress=_show_progress(as_json))
+    result = run_fit(
+        model, read, method=method, seed=seed, stages=stages, progress=_show_progress(as_json)
+    )
     doc = result.to_dict()
     fit_id = None
     if not no_db:
         from aotfit.db import Database
 
         with Database(db_path) as db:
-            fit_id = db.record_fit(doc, [lg.describe() | {"meta": _jsonable(dict(lg.meta))}
-                                         for lg in read])
+            fit_id = db.record_fit(
+                doc, [lg.describe() | {"meta": _jsonable(dict(lg.meta))} for lg in read]
+            )
     doc_out = {**doc, "fit_id": fit_id, "db": None if no_db else str(db_path)}
     if out:
         Path(out).write_text(_dump(doc_out) + "\n", encoding="utf-8")
     if as_json:
-        keys = ("model", "method", "seed", "success", "message", "params", "metrics",
-                "warnings", "logs", "elapsed_s", "fit_id", "target", "mode", "nfev")
+        keys = (
+            "model",
+            "method",
+            "seed",
+            "success",
+            "message",
+            "params",
+            "metrics",
+            "warnings",
+            "logs",
+            "elapsed_s",
+            "fit_id",
+            "target",
+            "mode",
+            "nfev",
+        )
         click.echo(_dump({k: doc_out[k] for k in keys}))
     else:
         click.echo(format_fit(doc_out))
@@ -111,8 +160,12 @@ def fit(logs, spec, method, seed, stages, db_path, no_db, out, as_json, terms_fi
 
 # --------------------------------------------------------------------------- models
 @main.command()
-@click.option("--terms", "terms_file", type=click.Path(dir_okay=False),
-              help="Python file defining extra friction terms.")
+@click.option(
+    "--terms",
+    "terms_file",
+    type=click.Path(dir_okay=False),
+    help="Python file defining extra friction terms.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def models(terms_file, as_json):
     """List every friction term with its parameters, units and bounds."""
@@ -135,8 +188,13 @@ def db() -> None:
 
 
 def _db_option(f):
-    return click.option("--db", "db_path", default="aotfit.sqlite", show_default=True,
-                        help="Parameter database file.")(f)
+    return click.option(
+        "--db",
+        "db_path",
+        default="aotfit.sqlite",
+        show_default=True,
+        help="Parameter database file.",
+    )(f)
 
 
 def _open_existing(db_path):
@@ -162,8 +220,19 @@ def db_list(db_path, combo, spec, as_json):
     if as_json:
         click.echo(_dump({"db": str(db_path), "fits": rows}))
     else:
-        cols = ["id", "created_at", "steel", "fluid", "rock", "model", "method", "rmse", "nrmse",
-                "n_logs", "success"]
+        cols = [
+            "id",
+            "created_at",
+            "steel",
+            "fluid",
+            "rock",
+            "model",
+            "method",
+            "rmse",
+            "nrmse",
+            "n_logs",
+            "success",
+        ]
         click.echo(format_table(rows, cols) if rows else "no fits")
 
 
@@ -190,11 +259,14 @@ def db_show(fit_id, db_path, as_json):
 
 @db.command("export")
 @_db_option
-@click.option("--format", "fmt", type=click.Choice(["json", "csv"]), default="json",
-              show_default=True)
+@click.option(
+    "--format", "fmt", type=click.Choice(["json", "csv"]), default="json", show_default=True
+)
 @click.option("--combo", help="Only this STEEL/FLUID/ROCK combination.")
 @click.option("--model", "spec", help="The latest fit of this model per combination.")
-@click.option("--all", "all_fits", is_flag=True, help="Every fit, not only the latest per combination.")
+@click.option(
+    "--all", "all_fits", is_flag=True, help="Every fit, not only the latest per combination."
+)
 @click.option("--out", type=click.Path(dir_okay=False), help="Write to a file instead of stdout.")
 def db_export(db_path, fmt, combo, spec, all_fits, out):
     """Export parameter sets (JSON: the file aotsim reads) or a CSV table."""

@@ -34,20 +34,44 @@ def _input_errors(fn):
 
 
 def _common(f):
-    f = click.option("--png-dir", type=click.Path(file_okay=False),
-                     help="Write the report's figures as PNG files into this folder.")(f)
-    f = click.option("--report", "report_path", type=click.Path(dir_okay=False),
-                     help="Write a self-contained HTML report (figures embedded).")(f)
+    f = click.option(
+        "--png-dir",
+        type=click.Path(file_okay=False),
+        help="Write the report's figures as PNG files into this folder.",
+    )(f)
+    f = click.option(
+        "--report",
+        "report_path",
+        type=click.Path(dir_okay=False),
+        help="Write a self-contained HTML report (figures embedded).",
+    )(f)
     f = click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")(f)
-    f = click.option("--drop-nan", is_flag=True,
-                     help="Drop rows with missing values instead of refusing the log.")(f)
-    f = click.option("--unsigned-force", is_flag=True,
-                     help="The force column holds magnitudes: take its sign from the velocity.")(f)
-    f = click.option("--seed", type=int, default=0, show_default=True,
-                     help="Seed of the particle swarm and the refit screens.")(f)
-    f = click.option("--stages", is_flag=True, help="Fit per-stage steady means of tribometer logs.")(f)
-    f = click.option("--terms", "terms_file", type=click.Path(dir_okay=False),
-                     help="Python file defining extra friction terms; diagnose considers them.")(f)
+    f = click.option(
+        "--drop-nan",
+        is_flag=True,
+        help="Drop rows with missing values instead of refusing the log.",
+    )(f)
+    f = click.option(
+        "--unsigned-force",
+        is_flag=True,
+        help="The force column holds magnitudes: take its sign from the velocity.",
+    )(f)
+    f = click.option(
+        "--seed",
+        type=int,
+        default=0,
+        show_default=True,
+        help="Seed of the particle swarm and the refit screens.",
+    )(f)
+    f = click.option(
+        "--stages", is_flag=True, help="Fit per-stage steady means of tribometer logs."
+    )(f)
+    f = click.option(
+        "--terms",
+        "terms_file",
+        type=click.Path(dir_okay=False),
+        help="Python file defining extra friction terms; diagnose considers them.",
+    )(f)
     f = click.argument("logs", nargs=-1, required=True, type=click.Path(dir_okay=False))(f)
     return f
 
@@ -82,17 +106,26 @@ def _outputs(obj, report_path, png_dir, as_json):
 def _command_line(logs, spec: str, extra: str = "") -> str:
     import shlex
 
-    return "aotfit fit " + " ".join(shlex.quote(p) for p in logs) + \
-        f" --model {shlex.quote(spec)}{extra}"
+    return (
+        "aotfit fit "
+        + " ".join(shlex.quote(p) for p in logs)
+        + f" --model {shlex.quote(spec)}{extra}"
+    )
 
 
 @click.command()
 @_common
-@click.option("--model", "specs", multiple=True, required=True,
-              help="Model spec; repeat for every model to compare.")
+@click.option(
+    "--model",
+    "specs",
+    multiple=True,
+    required=True,
+    help="Model spec; repeat for every model to compare.",
+)
 @_input_errors
-def compare(logs, specs, terms_file, stages, seed, unsigned_force, drop_nan, as_json,
-            report_path, png_dir):
+def compare(
+    logs, specs, terms_file, stages, seed, unsigned_force, drop_nan, as_json, report_path, png_dir
+):
     """Fit every --model on the same LOGs and print one comparison table."""
     from aotfit import diagnose as dg
     from aotfit.report import format_comparison
@@ -108,40 +141,76 @@ def compare(logs, specs, terms_file, stages, seed, unsigned_force, drop_nan, as_
 @click.option("--model", "spec", required=True, help="Model spec, e.g. 'stribeck'.")
 @click.option("--apply", is_flag=True, help="Refit with the suggested model and show before/after.")
 @_input_errors
-def diagnose(logs, spec, apply, terms_file, stages, seed, unsigned_force, drop_nan, as_json,
-             report_path, png_dir):
+def diagnose(
+    logs,
+    spec,
+    apply,
+    terms_file,
+    stages,
+    seed,
+    unsigned_force,
+    drop_nan,
+    as_json,
+    report_path,
+    png_dir,
+):
     """Where --model fails on LOGs, which effect is missing, and what to fit next."""
     from aotfit import diagnose as dg
     from aotfit.report import format_diagnosis
 
     data = _read(logs, terms_file, unsigned_force, drop_nan)
-    result = dg.diagnose(spec, data, stages=stages, seed=seed, apply=apply,
-                         progress=_progress(as_json))
+    result = dg.diagnose(
+        spec, data, stages=stages, seed=seed, apply=apply, progress=_progress(as_json)
+    )
     if as_json:
         click.echo(_dump(result.to_dict()))
     else:
         opts = (" --stages" if stages else "") + (f" --terms {terms_file}" if terms_file else "")
-        click.echo(format_diagnosis(result, next_command=_command_line(
-            logs, result.suggested_model, opts)))
+        click.echo(
+            format_diagnosis(result, next_command=_command_line(logs, result.suggested_model, opts))
+        )
     _outputs(result, report_path, png_dir, as_json)
 
 
 @click.command()
 @_common
 @click.option("--model", "spec", default="coulomb", show_default=True, help="Starting model spec.")
-@click.option("--max-steps", type=click.IntRange(0, 20), default=4, show_default=True,
-              help="At most this many terms are added.")
+@click.option(
+    "--max-steps",
+    type=click.IntRange(0, 20),
+    default=4,
+    show_default=True,
+    help="At most this many terms are added.",
+)
 @_input_errors
-def explain(logs, spec, max_steps, terms_file, stages, seed, unsigned_force, drop_nan, as_json,
-            report_path, png_dir):
+def explain(
+    logs,
+    spec,
+    max_steps,
+    terms_file,
+    stages,
+    seed,
+    unsigned_force,
+    drop_nan,
+    as_json,
+    report_path,
+    png_dir,
+):
     """Diagnose, add the top finding, refit; repeat until adequate, one line per step."""
     from aotfit import diagnose as dg
     from aotfit.report import format_step
 
     data = _read(logs, terms_file, unsigned_force, drop_nan)
     on_step = None if as_json else (lambda s: click.echo(format_step(s)))
-    result = dg.explain(spec, data, max_steps=max_steps, stages=stages, seed=seed,
-                        progress=_progress(as_json), on_step=on_step)
+    result = dg.explain(
+        spec,
+        data,
+        max_steps=max_steps,
+        stages=stages,
+        seed=seed,
+        progress=_progress(as_json),
+        on_step=on_step,
+    )
     if as_json:
         click.echo(_dump(result.to_dict()))
     else:

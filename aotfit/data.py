@@ -41,13 +41,13 @@ class FitData:
     """Everything a fit needs from its logs (SI arrays, one entry per sample)."""
 
     series: Series
-    y: np.ndarray            # measured friction force [N] or coefficient [-]
-    w: np.ndarray            # residual weights (1 unless standard errors are known)
-    target: str              # "force" | "coefficient"
-    mode: str                # "raw" | "stages" | "curve"
-    log_index: np.ndarray    # which log each sample comes from
-    stage: np.ndarray        # stage number per sample (0 where unknown)
-    block: np.ndarray        # cross-validation block id per sample
+    y: np.ndarray  # measured friction force [N] or coefficient [-]
+    w: np.ndarray  # residual weights (1 unless standard errors are known)
+    target: str  # "force" | "coefficient"
+    mode: str  # "raw" | "stages" | "curve"
+    log_index: np.ndarray  # which log each sample comes from
+    stage: np.ndarray  # stage number per sample (0 where unknown)
+    block: np.ndarray  # cross-validation block id per sample
     logs: tuple[Log, ...]
 
     @property
@@ -60,9 +60,17 @@ class FitData:
 
     def subset(self, mask: np.ndarray) -> "FitData":
         mask = np.asarray(mask, dtype=bool)
-        return FitData(self.series.subset(mask), self.y[mask], self.w[mask], self.target,
-                       self.mode, self.log_index[mask], self.stage[mask], self.block[mask],
-                       self.logs)
+        return FitData(
+            self.series.subset(mask),
+            self.y[mask],
+            self.w[mask],
+            self.target,
+            self.mode,
+            self.log_index[mask],
+            self.stage[mask],
+            self.block[mask],
+            self.logs,
+        )
 
     def decimate(self, max_samples: int) -> "FitData":
         """Every m-th sample so that at most ``max_samples`` remain (static models only)."""
@@ -75,15 +83,17 @@ class FitData:
 
 
 def _target_of(logs: list[Log]) -> str:
-    forces = [lg.friction is not None and lg.normal is not None and lg.kind != "curve"
-              for lg in logs]
+    forces = [
+        lg.friction is not None and lg.normal is not None and lg.kind != "curve" for lg in logs
+    ]
     if all(forces):
         return "force"
     if not any(forces):
         return "coefficient"
-    names = ", ".join(f"{lg.path} ({'force' if f else 'coefficient'})" for lg, f in zip(logs, forces))
-    raise FitInputError(
-        "cannot fit force logs and coefficient-only logs together: " + names)
+    names = ", ".join(
+        f"{lg.path} ({'force' if f else 'coefficient'})" for lg, f in zip(logs, forces)
+    )
+    raise FitInputError("cannot fit force logs and coefficient-only logs together: " + names)
 
 
 def _cycle_blocks(log: Log) -> np.ndarray:
@@ -174,7 +184,9 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
     target = _target_of(logs)
     steady = stages or all(lg.kind == "curve" for lg in logs)
     if any(lg.kind == "curve" for lg in logs) and not steady:
-        raise FitInputError("curve logs can only be fitted together with other curve logs or --stages")
+        raise FitInputError(
+            "curve logs can only be fitted together with other curve logs or --stages"
+        )
     segs, ys, ws, li, stg, blk = [], [], [], [], [], []
     block_offset = 0
     whole_log_blocks = len(logs) >= 3
@@ -219,7 +231,14 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
     w = np.concatenate(ws)
     w = w / np.mean(w)
     series = Series.from_segments(segs, steady=steady)
-    return FitData(series, np.concatenate(ys).astype(float), w, target,
-                   "stages" if stages else ("curve" if steady else "raw"),
-                   np.concatenate(li), np.concatenate(stg).astype(float),
-                   np.concatenate(blk), tuple(logs))
+    return FitData(
+        series,
+        np.concatenate(ys).astype(float),
+        w,
+        target,
+        "stages" if stages else ("curve" if steady else "raw"),
+        np.concatenate(li),
+        np.concatenate(stg).astype(float),
+        np.concatenate(blk),
+        tuple(logs),
+    )

@@ -129,13 +129,34 @@ _SCHEMA = (
 
 # Keys of FitResult.to_dict() that have their own column (or, for "logs", the link table).
 _FIT_KEYS = (
-    "model", "method", "seed", "success", "message", "params", "covariance",
-    "correlation", "metrics", "warnings", "target", "logs", "elapsed_s", "nfev", "options",
+    "model",
+    "method",
+    "seed",
+    "success",
+    "message",
+    "params",
+    "covariance",
+    "correlation",
+    "metrics",
+    "warnings",
+    "target",
+    "logs",
+    "elapsed_s",
+    "nfev",
+    "options",
 )
 _REQUIRED_FIT_KEYS = ("model", "params", "metrics")
 # Keys get_fit() adds to the stored fit dict; ignored when a fit dict is stored.
-_ADDED_KEYS = ("id", "created_at", "package_version", "combo", "steel", "fluid", "rock",
-               "source_fit_id")
+_ADDED_KEYS = (
+    "id",
+    "created_at",
+    "package_version",
+    "combo",
+    "steel",
+    "fluid",
+    "rock",
+    "source_fit_id",
+)
 _LOG_KEYS = ("path", "sha256", "kind", "steel", "fluid", "rock", "replicate", "n_rows")
 _METRIC_ORDER = ("rmse", "nrmse", "r2", "aic", "bic", "n")
 _SHA256 = re.compile(r"[0-9a-f]{64}")
@@ -208,8 +229,12 @@ def _opt_str(value: Any, where: str) -> None:
 
 
 def _opt_int(value: Any, where: str) -> None:
-    _expect(value is None or (isinstance(value, int) and not isinstance(value, bool)),
-            where, "an integer or None", value)
+    _expect(
+        value is None or (isinstance(value, int) and not isinstance(value, bool)),
+        where,
+        "an integer or None",
+        value,
+    )
 
 
 def _check_component(value: Any, where: str) -> None:
@@ -231,17 +256,30 @@ def _check_matrix_block(block: Any, names: Sequence[str], where: str) -> None:
     _expect(isinstance(block, dict), where, "a dict with 'names' and 'matrix', or None", block)
     bnames = block.get("names")
     matrix = block.get("matrix")
-    _expect(isinstance(bnames, list) and all(isinstance(n, str) for n in bnames),
-            f"{where}.names", "a list of parameter names", bnames)
+    _expect(
+        isinstance(bnames, list) and all(isinstance(n, str) for n in bnames),
+        f"{where}.names",
+        "a list of parameter names",
+        bnames,
+    )
     unknown = [n for n in bnames if n not in names]
     if unknown:
         raise DatabaseError(f"{where}.names: {unknown} are not parameters of this fit")
-    _expect(isinstance(matrix, list) and len(matrix) == len(bnames), f"{where}.matrix",
-            f"a list of {len(bnames)} rows", matrix)
+    _expect(
+        isinstance(matrix, list) and len(matrix) == len(bnames),
+        f"{where}.matrix",
+        f"a list of {len(bnames)} rows",
+        matrix,
+    )
     for i, row in enumerate(matrix):
-        _expect(isinstance(row, list) and len(row) == len(bnames)
-                and all(_is_number(x) or x is None for x in row),
-                f"{where}.matrix[{i}]", f"a row of {len(bnames)} numbers", row)
+        _expect(
+            isinstance(row, list)
+            and len(row) == len(bnames)
+            and all(_is_number(x) or x is None for x in row),
+            f"{where}.matrix[{i}]",
+            f"a row of {len(bnames)} numbers",
+            row,
+        )
 
 
 def _validate_log(desc: Any, where: str) -> dict[str, Any]:
@@ -254,14 +292,26 @@ def _validate_log(desc: Any, where: str) -> dict[str, Any]:
     for key in ("path", "sha256", "kind"):
         if key not in log:
             raise DatabaseError(f"{where}: missing key {key!r}")
-    _expect(isinstance(log["path"], str) and log["path"] != "", f"{where}.path",
-            "a non-empty path string", log["path"])
+    _expect(
+        isinstance(log["path"], str) and log["path"] != "",
+        f"{where}.path",
+        "a non-empty path string",
+        log["path"],
+    )
     sha = log["sha256"]
-    _expect(isinstance(sha, str) and _SHA256.fullmatch(sha.lower()) is not None,
-            f"{where}.sha256", "64 hexadecimal digits", sha)
+    _expect(
+        isinstance(sha, str) and _SHA256.fullmatch(sha.lower()) is not None,
+        f"{where}.sha256",
+        "64 hexadecimal digits",
+        sha,
+    )
     log["sha256"] = sha.lower()
-    _expect(isinstance(log["kind"], str) and log["kind"] != "", f"{where}.kind",
-            "a non-empty string", log["kind"])
+    _expect(
+        isinstance(log["kind"], str) and log["kind"] != "",
+        f"{where}.kind",
+        "a non-empty string",
+        log["kind"],
+    )
     for key in ("steel", "fluid", "rock"):
         log.setdefault(key, None)
         _check_component(log[key], f"{where}.{key}")
@@ -286,10 +336,13 @@ def _validate_fit(fit_dict: Any, where: str = "fit_dict") -> dict[str, Any]:
     if missing:
         raise DatabaseError(f"{where}: missing required key(s) {missing}")
     logs_in = fit_dict.get("logs") or []
-    fit = _plain({k: v for k, v in fit_dict.items()
-                  if k != "logs" and k not in _ADDED_KEYS}, where)
-    _expect(isinstance(fit["model"], str) and fit["model"].strip() != "", f"{where}.model",
-            "a non-empty model spec string", fit["model"])
+    fit = _plain({k: v for k, v in fit_dict.items() if k != "logs" and k not in _ADDED_KEYS}, where)
+    _expect(
+        isinstance(fit["model"], str) and fit["model"].strip() != "",
+        f"{where}.model",
+        "a non-empty model spec string",
+        fit["model"],
+    )
     for key in ("method", "message", "target"):
         fit.setdefault(key, None)
         _opt_str(fit[key], f"{where}.{key}")
@@ -297,24 +350,44 @@ def _validate_fit(fit_dict: Any, where: str = "fit_dict") -> dict[str, Any]:
         fit.setdefault(key, None)
         _opt_int(fit[key], f"{where}.{key}")
     fit.setdefault("success", None)
-    _expect(fit["success"] is None or isinstance(fit["success"], bool), f"{where}.success",
-            "True, False or None", fit["success"])
+    _expect(
+        fit["success"] is None or isinstance(fit["success"], bool),
+        f"{where}.success",
+        "True, False or None",
+        fit["success"],
+    )
     fit.setdefault("elapsed_s", None)
-    _expect(fit["elapsed_s"] is None or _is_number(fit["elapsed_s"]), f"{where}.elapsed_s",
-            "a number or None", fit["elapsed_s"])
+    _expect(
+        fit["elapsed_s"] is None or _is_number(fit["elapsed_s"]),
+        f"{where}.elapsed_s",
+        "a number or None",
+        fit["elapsed_s"],
+    )
     params = fit["params"]
-    _expect(isinstance(params, dict) and len(params) > 0, f"{where}.params",
-            "a non-empty dict of parameters", params)
+    _expect(
+        isinstance(params, dict) and len(params) > 0,
+        f"{where}.params",
+        "a non-empty dict of parameters",
+        params,
+    )
     for name, spec in params.items():
         pw = f"{where}.params[{name!r}]"
         _expect(isinstance(spec, dict), pw, "a dict with 'value' and 'stderr'", spec)
         if "value" not in spec:
             raise DatabaseError(f"{pw}: missing key 'value'")
         _expect(_is_number(spec["value"]), f"{pw}.value", "a number", spec["value"])
-        _expect(spec.get("stderr") is None or _is_number(spec["stderr"]), f"{pw}.stderr",
-                "a number or None", spec.get("stderr"))
-        _expect(spec.get("vary") is None or isinstance(spec["vary"], bool), f"{pw}.vary",
-                "True or False", spec.get("vary"))
+        _expect(
+            spec.get("stderr") is None or _is_number(spec["stderr"]),
+            f"{pw}.stderr",
+            "a number or None",
+            spec.get("stderr"),
+        )
+        _expect(
+            spec.get("vary") is None or isinstance(spec["vary"], bool),
+            f"{pw}.vary",
+            "True or False",
+            spec.get("vary"),
+        )
         _opt_str(spec.get("unit"), f"{pw}.unit")
     fit.setdefault("covariance", None)
     fit.setdefault("correlation", None)
@@ -323,15 +396,27 @@ def _validate_fit(fit_dict: Any, where: str = "fit_dict") -> dict[str, Any]:
     metrics = fit["metrics"]
     _expect(isinstance(metrics, dict), f"{where}.metrics", "a dict of metrics", metrics)
     for name, value in metrics.items():
-        _expect(value is None or _is_number(value), f"{where}.metrics[{name!r}]",
-                "a number or None", value)
+        _expect(
+            value is None or _is_number(value),
+            f"{where}.metrics[{name!r}]",
+            "a number or None",
+            value,
+        )
     fit.setdefault("warnings", [])
-    _expect(isinstance(fit["warnings"], list) and all(isinstance(w, str) for w in fit["warnings"]),
-            f"{where}.warnings", "a list of strings", fit["warnings"])
+    _expect(
+        isinstance(fit["warnings"], list) and all(isinstance(w, str) for w in fit["warnings"]),
+        f"{where}.warnings",
+        "a list of strings",
+        fit["warnings"],
+    )
     fit.setdefault("options", {})
     _expect(isinstance(fit["options"], dict), f"{where}.options", "a dict", fit["options"])
-    _expect(isinstance(logs_in, Sequence) and not isinstance(logs_in, str), f"{where}.logs",
-            "a list of log descriptions", logs_in)
+    _expect(
+        isinstance(logs_in, Sequence) and not isinstance(logs_in, str),
+        f"{where}.logs",
+        "a list of log descriptions",
+        logs_in,
+    )
     fit["logs"] = [_validate_log(d, f"{where}.logs[{i}]") for i, d in enumerate(logs_in)]
     shas = [d["sha256"] for d in fit["logs"]]
     if len(set(shas)) != len(shas):
@@ -422,21 +507,33 @@ def _check_export_document(doc: Any, source: str) -> list[dict[str, Any]]:
     _expect(isinstance(doc, dict), source, "a JSON object (an aotkit parameter-set export)", doc)
     if doc.get("format") != EXPORT_FORMAT:
         raise DatabaseError(
-            f"{source}: 'format' is {doc.get('format')!r}, expected {EXPORT_FORMAT!r}")
+            f"{source}: 'format' is {doc.get('format')!r}, expected {EXPORT_FORMAT!r}"
+        )
     version = doc.get("version")
     if not isinstance(version, int) or isinstance(version, bool) or version < 1:
         raise DatabaseError(f"{source}: 'version' must be a positive integer, got {version!r}")
     if version > EXPORT_VERSION:
         raise DatabaseError(
             f"{source}: export format version {version} is newer than this aotkit "
-            f"({__version__}) understands (version {EXPORT_VERSION}); upgrade aotkit")
+            f"({__version__}) understands (version {EXPORT_VERSION}); upgrade aotkit"
+        )
     sets = doc.get("sets")
     _expect(isinstance(sets, list), f"{source}: 'sets'", "a list", sets)
     for i, pset in enumerate(sets):
         where = f"{source}: sets[{i}]"
         _expect(isinstance(pset, dict), where, "a parameter-set object", pset)
-        for key in ("combo", "steel", "fluid", "rock", "model", "params", "covariance",
-                    "metrics", "target", "provenance"):
+        for key in (
+            "combo",
+            "steel",
+            "fluid",
+            "rock",
+            "model",
+            "params",
+            "covariance",
+            "metrics",
+            "target",
+            "provenance",
+        ):
             if key not in pset:
                 raise DatabaseError(f"{where}: missing key {key!r}")
         for key in ("steel", "fluid", "rock"):
@@ -444,29 +541,51 @@ def _check_export_document(doc: Any, source: str) -> list[dict[str, Any]]:
         key = combo_key(pset["steel"], pset["fluid"], pset["rock"])
         if pset["combo"] != key:
             raise DatabaseError(
-                f"{where}.combo: {pset['combo']!r} does not match steel/fluid/rock ({key!r})")
+                f"{where}.combo: {pset['combo']!r} does not match steel/fluid/rock ({key!r})"
+            )
         prov = pset["provenance"]
         _expect(isinstance(prov, dict), f"{where}.provenance", "an object", prov)
-        for pkey in ("fit_id", "created_at", "method", "seed", "package_version", "logs",
-                     "warnings", "options"):
+        for pkey in (
+            "fit_id",
+            "created_at",
+            "method",
+            "seed",
+            "package_version",
+            "logs",
+            "warnings",
+            "options",
+        ):
             if pkey not in prov:
                 raise DatabaseError(f"{where}.provenance: missing key {pkey!r}")
         fid = prov["fit_id"]
-        _expect(isinstance(fid, int) and not isinstance(fid, bool) and fid >= 1,
-                f"{where}.provenance.fit_id", "a positive integer", fid)
+        _expect(
+            isinstance(fid, int) and not isinstance(fid, bool) and fid >= 1,
+            f"{where}.provenance.fit_id",
+            "a positive integer",
+            fid,
+        )
         _canonical_time(prov["created_at"], f"{where}.provenance.created_at")
-        _expect(isinstance(prov["package_version"], str), f"{where}.provenance.package_version",
-                "a version string", prov["package_version"])
-        _expect(isinstance(prov.get("extra", {}), dict), f"{where}.provenance.extra",
-                "an object", prov.get("extra"))
+        _expect(
+            isinstance(prov["package_version"], str),
+            f"{where}.provenance.package_version",
+            "a version string",
+            prov["package_version"],
+        )
+        _expect(
+            isinstance(prov.get("extra", {}), dict),
+            f"{where}.provenance.extra",
+            "an object",
+            prov.get("extra"),
+        )
         fit = _validate_fit(_set_to_fit_dict(pset), where)
         if fit["logs"]:
-            derived = combo_key(*(_common([lg[k] for lg in fit["logs"]])
-                                  for k in ("steel", "fluid", "rock")))
+            derived = combo_key(
+                *(_common([lg[k] for lg in fit["logs"]]) for k in ("steel", "fluid", "rock"))
+            )
             if derived != key:
                 raise DatabaseError(
-                    f"{where}: combination {key!r} disagrees with its provenance logs "
-                    f"({derived!r})")
+                    f"{where}: combination {key!r} disagrees with its provenance logs ({derived!r})"
+                )
     return sets
 
 
@@ -474,23 +593,25 @@ def _set_to_fit_dict(pset: Mapping[str, Any]) -> dict[str, Any]:
     """Rebuild a ``FitResult.to_dict()``-shaped mapping from an export set."""
     prov = pset["provenance"]
     fit: dict[str, Any] = dict(prov.get("extra") or {})
-    fit.update({
-        "model": pset["model"],
-        "method": prov.get("method"),
-        "seed": prov.get("seed"),
-        "success": prov.get("success"),
-        "message": prov.get("message"),
-        "params": pset["params"],
-        "covariance": pset["covariance"],
-        "correlation": pset.get("correlation"),
-        "metrics": pset["metrics"],
-        "warnings": prov.get("warnings"),
-        "target": pset["target"],
-        "logs": prov.get("logs"),
-        "elapsed_s": prov.get("elapsed_s"),
-        "nfev": prov.get("nfev"),
-        "options": prov.get("options"),
-    })
+    fit.update(
+        {
+            "model": pset["model"],
+            "method": prov.get("method"),
+            "seed": prov.get("seed"),
+            "success": prov.get("success"),
+            "message": prov.get("message"),
+            "params": pset["params"],
+            "covariance": pset["covariance"],
+            "correlation": pset.get("correlation"),
+            "metrics": pset["metrics"],
+            "warnings": prov.get("warnings"),
+            "target": pset["target"],
+            "logs": prov.get("logs"),
+            "elapsed_s": prov.get("elapsed_s"),
+            "nfev": prov.get("nfev"),
+            "options": prov.get("options"),
+        }
+    )
     return fit
 
 
@@ -502,8 +623,11 @@ def _read_json_source(
     A ``str`` whose first non-blank character is ``{`` or ``[`` is JSON text unless
     ``is_path`` is set; anything else is a path.
     """
-    if (not is_path and isinstance(text_or_path, str)
-            and text_or_path.lstrip().startswith(("{", "["))):
+    if (
+        not is_path
+        and isinstance(text_or_path, str)
+        and text_or_path.lstrip().startswith(("{", "["))
+    ):
         text, source = text_or_path, "<export text>"
     else:
         source = os.fspath(text_or_path)
@@ -638,11 +762,16 @@ class Database:
         try:
             app_id = self._c.execute("PRAGMA application_id").fetchone()[0]
             version = self._c.execute("PRAGMA user_version").fetchone()[0]
-            tables = [r[0] for r in self._c.execute(
-                "SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name")]
+            tables = [
+                r[0]
+                for r in self._c.execute(
+                    "SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name"
+                )
+            ]
         except sqlite3.DatabaseError as exc:
             raise DatabaseError(
-                f"{self.path} is not an aotkit database (SQLite says: {exc})") from None
+                f"{self.path} is not an aotkit database (SQLite says: {exc})"
+            ) from None
         return app_id, version, tables
 
     def _open(self, *, create: bool, memory: bool) -> None:
@@ -651,7 +780,8 @@ class Database:
             if not create:
                 raise DatabaseError(
                     f"{self.path} is an empty SQLite file, not an aotkit database "
-                    "(open it with create=True to initialise it)")
+                    "(open it with create=True to initialise it)"
+                )
             if not memory:
                 self._set_wal()
             with self.transaction():
@@ -668,15 +798,18 @@ class Database:
             shown = ", ".join(t for t in tables if not t.startswith("sqlite_")) or "none"
             raise DatabaseError(
                 f"{self.path} is an SQLite file but not an aotkit database "
-                f"(application_id {app_id:#x}, expected {APPLICATION_ID:#x}; tables: {shown})")
+                f"(application_id {app_id:#x}, expected {APPLICATION_ID:#x}; tables: {shown})"
+            )
         if version > SCHEMA_VERSION:
             raise DatabaseError(
                 f"{self.path} has schema version {version}, newer than this aotkit "
-                f"({__version__}) supports (version {SCHEMA_VERSION}); upgrade aotkit")
+                f"({__version__}) supports (version {SCHEMA_VERSION}); upgrade aotkit"
+            )
         if version != SCHEMA_VERSION:
             raise DatabaseError(
                 f"{self.path} has unknown schema version {version} "
-                f"(this aotkit reads version {SCHEMA_VERSION}); the file may be damaged")
+                f"(this aotkit reads version {SCHEMA_VERSION}); the file may be damaged"
+            )
         missing = [t for t in _TABLES if t not in tables]
         if missing:
             raise DatabaseError(f"{self.path} is a damaged aotkit database: no table(s) {missing}")
@@ -694,8 +827,12 @@ class Database:
             self._c.execute(statement)
         self._c.executemany(
             "INSERT INTO meta (key, value) VALUES (?, ?)",
-            [("schema_version", str(SCHEMA_VERSION)), ("created_at", _now()),
-             ("created_by", f"aotkit {__version__}")])
+            [
+                ("schema_version", str(SCHEMA_VERSION)),
+                ("created_at", _now()),
+                ("created_by", f"aotkit {__version__}"),
+            ],
+        )
         # PRAGMA values cannot be bound as parameters; both are integer constants.
         self._c.execute(f"PRAGMA application_id = {int(APPLICATION_ID)}")
         self._c.execute(f"PRAGMA user_version = {int(SCHEMA_VERSION)}")
@@ -838,9 +975,18 @@ class Database:
         cur = self._sql(
             "INSERT INTO logs (sha256, path, kind, steel, fluid, rock, replicate, n_rows, "
             "metadata, imported_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            (log["sha256"], log["path"], log["kind"], log["steel"], log["fluid"], log["rock"],
-             log["replicate"], log["n_rows"], _dumps(log["meta"], "meta"),
-             imported_at or _now()),
+            (
+                log["sha256"],
+                log["path"],
+                log["kind"],
+                log["steel"],
+                log["fluid"],
+                log["rock"],
+                log["replicate"],
+                log["n_rows"],
+                _dumps(log["meta"], "meta"),
+                imported_at or _now(),
+            ),
         )
         return int(cur.lastrowid)
 
@@ -858,9 +1004,22 @@ class Database:
                 "SELECT l.id, l.path, l.sha256, l.kind, l.steel, l.fluid, l.rock, l.replicate, "
                 "l.n_rows, l.metadata, l.imported_at, "
                 "(SELECT count(*) FROM fit_logs fl WHERE fl.log_id = l.id) "
-                "FROM logs l ORDER BY l.id").fetchall()
-        keys = ("id", "path", "sha256", "kind", "steel", "fluid", "rock", "replicate",
-                "n_rows", "meta", "imported_at", "n_fits")
+                "FROM logs l ORDER BY l.id"
+            ).fetchall()
+        keys = (
+            "id",
+            "path",
+            "sha256",
+            "kind",
+            "steel",
+            "fluid",
+            "rock",
+            "replicate",
+            "n_rows",
+            "meta",
+            "imported_at",
+            "n_fits",
+        )
         out = [dict(zip(keys, r)) for r in rows]
         for d in out:
             d["meta"] = _loads(d["meta"])
@@ -870,7 +1029,9 @@ class Database:
         rows = self._sql(
             "SELECT l.path, l.sha256, l.kind, l.steel, l.fluid, l.rock, l.replicate, l.n_rows, "
             "l.metadata FROM fit_logs fl JOIN logs l ON l.id = fl.log_id "
-            "WHERE fl.fit_id = ? ORDER BY fl.position", (fit_id,)).fetchall()
+            "WHERE fl.fit_id = ? ORDER BY fl.position",
+            (fit_id,),
+        ).fetchall()
         logs = []
         for r in rows:
             d = dict(zip(_LOG_KEYS, r[:8]))
@@ -929,8 +1090,12 @@ class Database:
             If anything is malformed; the database is then left exactly as it was.
         """
         fit = _validate_fit(fit_dict)
-        _expect(isinstance(log_descs, Sequence) and not isinstance(log_descs, str),
-                "log_descs", "a list of log descriptions", log_descs)
+        _expect(
+            isinstance(log_descs, Sequence) and not isinstance(log_descs, str),
+            "log_descs",
+            "a list of log descriptions",
+            log_descs,
+        )
         logs = [_validate_log(d, f"log_descs[{i}]") for i, d in enumerate(log_descs)]
         with self.transaction():
             ids = [self._insert_log(lg) for lg in logs]
@@ -940,9 +1105,13 @@ class Database:
         """Ids of the fit's logs in link order (inserting ``fit["logs"]`` when no ids given)."""
         if log_ids is None:
             return [self._insert_log(lg) for lg in fit["logs"]]
-        _expect(isinstance(log_ids, Sequence) and all(
-            isinstance(i, int) and not isinstance(i, bool) for i in log_ids),
-            "log_ids", "a list of integer log ids", log_ids)
+        _expect(
+            isinstance(log_ids, Sequence)
+            and all(isinstance(i, int) and not isinstance(i, bool) for i in log_ids),
+            "log_ids",
+            "a list of integer log ids",
+            log_ids,
+        )
         if len(set(log_ids)) != len(log_ids):
             raise DatabaseError(f"log_ids: {list(log_ids)} lists a log twice")
         sha_of: dict[str, int] = {}
@@ -958,7 +1127,8 @@ class Database:
             raise DatabaseError(
                 "fit_dict['logs'] and the given logs differ (by sha256): "
                 f"fit lists {sorted(set(wanted) - set(sha_of))[:3]} not given, "
-                f"given {sorted(set(sha_of) - set(wanted))[:3]} not in the fit")
+                f"given {sorted(set(sha_of) - set(wanted))[:3]} not in the fit"
+            )
         return [sha_of[s] for s in wanted]
 
     def _insert_fit(
@@ -974,54 +1144,115 @@ class Database:
         ids = self._resolve_logs(fit, log_ids)
         if combo is None:
             placeholders = ",".join("?" * len(ids))
-            rows = self._sql(
-                f"SELECT id, steel, fluid, rock FROM logs WHERE id IN ({placeholders})",
-                ids).fetchall() if ids else []
+            rows = (
+                self._sql(
+                    f"SELECT id, steel, fluid, rock FROM logs WHERE id IN ({placeholders})", ids
+                ).fetchall()
+                if ids
+                else []
+            )
             by_id = {r[0]: r[1:] for r in rows}
-            combo = (_common([by_id[i][0] for i in ids]), _common([by_id[i][1] for i in ids]),
-                     _common([by_id[i][2] for i in ids]))
+            combo = (
+                _common([by_id[i][0] for i in ids]),
+                _common([by_id[i][1] for i in ids]),
+                _common([by_id[i][2] for i in ids]),
+            )
         extra = {k: v for k, v in fit.items() if k not in _FIT_KEYS}
         cur = self._sql(
             "INSERT INTO fits (created_at, model, method, seed, success, message, target, "
             "steel, fluid, rock, params, covariance, correlation, metrics, warnings, options, "
             "elapsed_s, nfev, extra, package_version, source_fit_id, imported_at) "
             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            (created_at or _now(), fit["model"], fit["method"], fit["seed"],
-             None if fit["success"] is None else int(fit["success"]), fit["message"],
-             fit["target"], combo[0], combo[1], combo[2],
-             _dumps(fit["params"], "params"), _dumps(fit["covariance"], "covariance"),
-             _dumps(fit["correlation"], "correlation"), _dumps(fit["metrics"], "metrics"),
-             _dumps(fit["warnings"], "warnings"), _dumps(fit["options"], "options"),
-             fit["elapsed_s"], fit["nfev"], _dumps(extra, "extra"),
-             package_version or __version__, source_fit_id,
-             _now() if source_fit_id is not None else None),
+            (
+                created_at or _now(),
+                fit["model"],
+                fit["method"],
+                fit["seed"],
+                None if fit["success"] is None else int(fit["success"]),
+                fit["message"],
+                fit["target"],
+                combo[0],
+                combo[1],
+                combo[2],
+                _dumps(fit["params"], "params"),
+                _dumps(fit["covariance"], "covariance"),
+                _dumps(fit["correlation"], "correlation"),
+                _dumps(fit["metrics"], "metrics"),
+                _dumps(fit["warnings"], "warnings"),
+                _dumps(fit["options"], "options"),
+                fit["elapsed_s"],
+                fit["nfev"],
+                _dumps(extra, "extra"),
+                package_version or __version__,
+                source_fit_id,
+                _now() if source_fit_id is not None else None,
+            ),
         )
         fit_id = int(cur.lastrowid)
         self._c.executemany(
             "INSERT INTO fit_logs (fit_id, log_id, position) VALUES (?, ?, ?)",
-            [(fit_id, lid, pos) for pos, lid in enumerate(ids)])
+            [(fit_id, lid, pos) for pos, lid in enumerate(ids)],
+        )
         return fit_id
 
     def _row_to_fit(self, row: Sequence[Any], with_meta: bool = False) -> dict[str, Any]:
         """Rebuild the stored fit dict from a ``fits`` row (columns as in ``_FIT_COLUMNS``)."""
-        (fid, created_at, model, method, seed, success, message, target, steel, fluid, rock,
-         params, cov, corr, metrics, warnings, options, elapsed_s, nfev, extra,
-         package_version, source_fit_id) = row
+        (
+            fid,
+            created_at,
+            model,
+            method,
+            seed,
+            success,
+            message,
+            target,
+            steel,
+            fluid,
+            rock,
+            params,
+            cov,
+            corr,
+            metrics,
+            warnings,
+            options,
+            elapsed_s,
+            nfev,
+            extra,
+            package_version,
+            source_fit_id,
+        ) = row
         logs = self._logs_of_fit(fid)
         if not with_meta:
             for lg in logs:
                 del lg["meta"]
         fit: dict[str, Any] = dict(_loads(extra))
-        fit.update({
-            "model": model, "method": method, "seed": seed,
-            "success": None if success is None else bool(success), "message": message,
-            "params": _loads(params), "covariance": _loads(cov), "correlation": _loads(corr),
-            "metrics": _loads(metrics), "warnings": _loads(warnings), "target": target,
-            "logs": logs, "elapsed_s": elapsed_s, "nfev": nfev, "options": _loads(options),
-            "id": fid, "created_at": created_at, "package_version": package_version,
-            "combo": combo_key(steel, fluid, rock), "steel": steel, "fluid": fluid,
-            "rock": rock, "source_fit_id": source_fit_id,
-        })
+        fit.update(
+            {
+                "model": model,
+                "method": method,
+                "seed": seed,
+                "success": None if success is None else bool(success),
+                "message": message,
+                "params": _loads(params),
+                "covariance": _loads(cov),
+                "correlation": _loads(corr),
+                "metrics": _loads(metrics),
+                "warnings": _loads(warnings),
+                "target": target,
+                "logs": logs,
+                "elapsed_s": elapsed_s,
+                "nfev": nfev,
+                "options": _loads(options),
+                "id": fid,
+                "created_at": created_at,
+                "package_version": package_version,
+                "combo": combo_key(steel, fluid, rock),
+                "steel": steel,
+                "fluid": fluid,
+                "rock": rock,
+                "source_fit_id": source_fit_id,
+            }
+        )
         return fit
 
     def get_fit(self, fit_id: int) -> dict[str, Any]:
@@ -1062,7 +1293,8 @@ class Database:
             args.append(model)
         where = f" WHERE {' AND '.join(clauses)}" if clauses else ""
         return self._sql(
-            f"SELECT {_FIT_COLUMNS} FROM fits{where} ORDER BY created_at, id", args).fetchall()
+            f"SELECT {_FIT_COLUMNS} FROM fits{where} ORDER BY created_at, id", args
+        ).fetchall()
 
     def list_fits(self, combo: str | None = None, model: str | None = None) -> list[dict[str, Any]]:
         """Return one summary row per fit, oldest first.
@@ -1095,20 +1327,33 @@ class Database:
                 "SELECT f.id, f.created_at, f.steel, f.fluid, f.rock, f.model, f.method, "
                 "f.metrics, f.success, "
                 "(SELECT count(*) FROM fit_logs fl WHERE fl.fit_id = f.id) "
-                f"FROM fits f{where} ORDER BY f.created_at, f.id", args).fetchall()
+                f"FROM fits f{where} ORDER BY f.created_at, f.id",
+                args,
+            ).fetchall()
         out = []
         for fid, created, steel, fluid, rock, mdl, method, metrics, success, n_logs in rows:
             m = _loads(metrics)
-            out.append({
-                "id": fid, "created_at": created, "steel": steel, "fluid": fluid, "rock": rock,
-                "combo": combo_key(steel, fluid, rock), "model": mdl, "method": method,
-                "rmse": m.get("rmse"), "nrmse": m.get("nrmse"), "n_logs": n_logs,
-                "success": None if success is None else bool(success),
-            })
+            out.append(
+                {
+                    "id": fid,
+                    "created_at": created,
+                    "steel": steel,
+                    "fluid": fluid,
+                    "rock": rock,
+                    "combo": combo_key(steel, fluid, rock),
+                    "model": mdl,
+                    "method": method,
+                    "rmse": m.get("rmse"),
+                    "nrmse": m.get("nrmse"),
+                    "n_logs": n_logs,
+                    "success": None if success is None else bool(success),
+                }
+            )
         return out
 
-    def _selected(self, combo: str | None, model: str | None, all_fits: bool
-                  ) -> list[dict[str, Any]]:
+    def _selected(
+        self, combo: str | None, model: str | None, all_fits: bool
+    ) -> list[dict[str, Any]]:
         """Fits chosen for export, sorted by combination, created_at, id."""
         with self._snapshot():
             fits = [self._row_to_fit(r, with_meta=True) for r in self._select_fits(combo, model)]
@@ -1120,8 +1365,9 @@ class Database:
         fits.sort(key=lambda f: (f["combo"], f["created_at"], f["id"]))
         return fits
 
-    def latest_fits(self, combo: str | None = None, model: str | None = None
-                    ) -> dict[str, dict[str, Any]]:
+    def latest_fits(
+        self, combo: str | None = None, model: str | None = None
+    ) -> dict[str, dict[str, Any]]:
         """Return the latest fit per combination.
 
         Parameters
@@ -1150,22 +1396,40 @@ class Database:
     def _fit_to_set(fit: Mapping[str, Any]) -> dict[str, Any]:
         provenance = {
             "fit_id": fit["source_fit_id"] if fit["source_fit_id"] is not None else fit["id"],
-            "created_at": fit["created_at"], "method": fit["method"], "seed": fit["seed"],
-            "package_version": fit["package_version"], "logs": fit["logs"],
-            "warnings": fit["warnings"], "options": fit["options"], "success": fit["success"],
-            "message": fit["message"], "nfev": fit["nfev"], "elapsed_s": fit["elapsed_s"],
-            "extra": {k: v for k, v in fit.items()
-                      if k not in _FIT_KEYS and k not in _ADDED_KEYS},
+            "created_at": fit["created_at"],
+            "method": fit["method"],
+            "seed": fit["seed"],
+            "package_version": fit["package_version"],
+            "logs": fit["logs"],
+            "warnings": fit["warnings"],
+            "options": fit["options"],
+            "success": fit["success"],
+            "message": fit["message"],
+            "nfev": fit["nfev"],
+            "elapsed_s": fit["elapsed_s"],
+            "extra": {k: v for k, v in fit.items() if k not in _FIT_KEYS and k not in _ADDED_KEYS},
         }
         return {
-            "combo": fit["combo"], "steel": fit["steel"], "fluid": fit["fluid"],
-            "rock": fit["rock"], "model": fit["model"], "params": fit["params"],
-            "covariance": fit["covariance"], "correlation": fit["correlation"],
-            "metrics": fit["metrics"], "target": fit["target"], "provenance": provenance,
+            "combo": fit["combo"],
+            "steel": fit["steel"],
+            "fluid": fit["fluid"],
+            "rock": fit["rock"],
+            "model": fit["model"],
+            "params": fit["params"],
+            "covariance": fit["covariance"],
+            "correlation": fit["correlation"],
+            "metrics": fit["metrics"],
+            "target": fit["target"],
+            "provenance": provenance,
         }
 
-    def export(self, fmt: str = "json", combo: str | None = None, model: str | None = None,
-               all_fits: bool = False) -> str:
+    def export(
+        self,
+        fmt: str = "json",
+        combo: str | None = None,
+        model: str | None = None,
+        all_fits: bool = False,
+    ) -> str:
         """Export fits as a JSON parameter-set document or as CSV.
 
         Parameters
@@ -1198,8 +1462,11 @@ class Database:
             raise ValueError(f"export format must be 'json' or 'csv', got {fmt!r}")
         fits = self._selected(combo, model, all_fits)
         if fmt == "json":
-            doc = {"format": EXPORT_FORMAT, "version": EXPORT_VERSION,
-                   "sets": [self._fit_to_set(f) for f in fits]}
+            doc = {
+                "format": EXPORT_FORMAT,
+                "version": EXPORT_VERSION,
+                "sets": [self._fit_to_set(f) for f in fits],
+            }
             return json.dumps(doc, indent=2, sort_keys=True, allow_nan=True) + "\n"
         return self._csv(fits)
 
@@ -1216,21 +1483,30 @@ class Database:
         seen: set[str] = set()
         for col in header:
             if col in seen:
-                raise DatabaseError(f"CSV export: column {col!r} would appear twice "
-                                    "(a parameter is named like another column)")
+                raise DatabaseError(
+                    f"CSV export: column {col!r} would appear twice "
+                    "(a parameter is named like another column)"
+                )
             seen.add(col)
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         writer.writerow(header)
         for fit in fits:
-            row: list[Any] = [fit["id"], fit["steel"], fit["fluid"], fit["rock"], fit["model"],
-                              fit["created_at"]]
+            row: list[Any] = [
+                fit["id"],
+                fit["steel"],
+                fit["fluid"],
+                fit["rock"],
+                fit["model"],
+                fit["created_at"],
+            ]
             for p in pnames:
                 spec = fit["params"].get(p)
                 row += [None, None] if spec is None else [spec["value"], spec.get("stderr")]
             row += [fit["metrics"].get(m) for m in mnames]
-            writer.writerow(["" if v is None else repr(v) if isinstance(v, float) else v
-                             for v in row])
+            writer.writerow(
+                ["" if v is None else repr(v) if isinstance(v, float) else v for v in row]
+            )
         return buf.getvalue()
 
     # ------------------------------------------------------------------- import
@@ -1273,14 +1549,21 @@ class Database:
                 row = self._sql(
                     "SELECT id FROM fits WHERE created_at = ? AND model = ? "
                     "AND coalesce(source_fit_id, id) = ?",
-                    (created_at, pset["model"], prov["fit_id"])).fetchone()
+                    (created_at, pset["model"], prov["fit_id"]),
+                ).fetchone()
                 if row is not None:
                     ids.append(int(row[0]))
                     continue
                 fit = _validate_fit(_set_to_fit_dict(pset), where)
                 log_ids = [self._insert_log(lg) for lg in fit["logs"]]
-                ids.append(self._insert_fit(
-                    fit, log_ids, created_at=created_at,
-                    package_version=prov["package_version"], source_fit_id=prov["fit_id"],
-                    combo=(pset["steel"], pset["fluid"], pset["rock"])))
+                ids.append(
+                    self._insert_fit(
+                        fit,
+                        log_ids,
+                        created_at=created_at,
+                        package_version=prov["package_version"],
+                        source_fit_id=prov["fit_id"],
+                        combo=(pset["steel"], pset["fluid"], pset["rock"]),
+                    )
+                )
         return ids

@@ -73,9 +73,15 @@ METRIC_KEYS = ("rmse", "nrmse", "aic", "bic", "cv_rmse")
 
 #: parameter values that switch a term off (the base model is nested in model + term)
 NEUTRAL: dict[str, Callable[[dict], float]] = {
-    "c_v": lambda v: 0.0, "f0": lambda v: 0.0, "k_asym": lambda v: 0.0, "d_mu": lambda v: 0.0,
-    "beta": lambda v: 1.0, "a": lambda v: 0.0, "b": lambda v: 0.0,
-    "mu_s": lambda v: v.get("mu_c", 0.3), "sigma1": lambda v: 0.0,
+    "c_v": lambda v: 0.0,
+    "f0": lambda v: 0.0,
+    "k_asym": lambda v: 0.0,
+    "d_mu": lambda v: 0.0,
+    "beta": lambda v: 1.0,
+    "a": lambda v: 0.0,
+    "b": lambda v: 0.0,
+    "mu_s": lambda v: v.get("mu_c", 0.3),
+    "sigma1": lambda v: 0.0,
 }
 
 Progress = Callable[[str], None] | None
@@ -118,8 +124,14 @@ def folds(data: FitData, n_folds: int = N_FOLDS) -> list[np.ndarray]:
     return [ids == i for i in range(k) if np.any(ids == i) and not np.all(ids == i)]
 
 
-def cv_rmse(model: str | Model, data: FitData, values: dict[str, float] | None = None, *,
-            n_folds: int = N_FOLDS, seed: int = 0) -> float:
+def cv_rmse(
+    model: str | Model,
+    data: FitData,
+    values: dict[str, float] | None = None,
+    *,
+    n_folds: int = N_FOLDS,
+    seed: int = 0,
+) -> float:
     """Blocked cross-validated rmse of ``model`` on ``data`` (see the module docstring).
 
     ``values`` warm-start every fold (default: a full pso+lsq fit first).
@@ -133,12 +145,14 @@ def cv_rmse(model: str | Model, data: FitData, values: dict[str, float] | None =
         train = data.subset(~held)
         if _pointwise(model):
             train = train.decimate(CV_MAX_TRAIN)
-        res = fit(model, train, method="lsq", start=values, seed=seed,
-                  lsq_max_nfev=60 * (model.k + 1))
+        res = fit(
+            model, train, method="lsq", start=values, seed=seed, lsq_max_nfev=60 * (model.k + 1)
+        )
         fold_values = res.values
         with np.errstate(all="ignore"):  # never worse on the training set than the warm start
-            start_sse = float(model.sse_batch(model.vector(values)[None, :], train.series,
-                                              train.y, train.w)[0])
+            start_sse = float(
+                model.sse_batch(model.vector(values)[None, :], train.series, train.y, train.w)[0]
+            )
             if not start_sse > float(np.dot(train.w * res.residuals, train.w * res.residuals)):
                 fold_values = dict(values)
             pred = model.evaluate(fold_values, data.series)
@@ -183,8 +197,10 @@ def _needs_met(needs: str, data: FitData) -> str | None:
         if per is None:
             return "no reversals to show pre-sliding"
         if per < MIN_REVERSAL_SAMPLES:
-            return (f"the sampling does not resolve the reversals (median {per:.0f} samples "
-                    f"below half speed per stroke; {MIN_REVERSAL_SAMPLES} needed)")
+            return (
+                f"the sampling does not resolve the reversals (median {per:.0f} samples "
+                f"below half speed per stroke; {MIN_REVERSAL_SAMPLES} needed)"
+            )
     return None
 
 
@@ -221,8 +237,11 @@ def candidates(model: str | Model, data: FitData) -> list[tuple[str, str | None]
         reason = None
         if term.builtin and term.role == "level":
             if term.name != "stribeck" or model.level.name != "coulomb":
-                reason = "a richer level law is already in the model" if term.name != "coulomb" \
+                reason = (
+                    "a richer level law is already in the model"
+                    if term.name != "coulomb"
                     else "coulomb is the simplest level"
+                )
         elif term.builtin and term.role == "dynamics" and not model.is_static:
             reason = "the model has dynamics already"
         if reason is None:
@@ -250,8 +269,9 @@ def _unit_to_value(p, u: np.ndarray, data: FitData) -> np.ndarray:
     return lo + u * (hi - lo)
 
 
-def refit(model: str | Model, data: FitData, base: FitResult, *, seed: int = 0,
-          n_screen: int = SCREEN) -> FitResult:
+def refit(
+    model: str | Model, data: FitData, base: FitResult, *, seed: int = 0, n_screen: int = SCREEN
+) -> FitResult:
     """Fit ``model`` (the base model plus a term), warm-started from ``base``."""
     model = parse_spec(model)
     names = model.names
@@ -307,8 +327,13 @@ class ModelScore:
     fit: FitResult = field(repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"model": self.model, "k": self.k, "metrics": dict(self.metrics),
-                "params": self.params, "warnings": list(self.warnings)}
+        return {
+            "model": self.model,
+            "k": self.k,
+            "metrics": dict(self.metrics),
+            "params": self.params,
+            "warnings": list(self.warnings),
+        }
 
 
 @dataclass(frozen=True)
@@ -351,8 +376,16 @@ class Finding:
         return 1.0 - self.cv_rmse_after / self.cv_rmse_before
 
     def to_dict(self) -> dict[str, Any]:
-        keys = ("effect", "suggested_model", "delta_bic", "rmse_before", "rmse_after",
-                "cv_rmse_before", "cv_rmse_after", "evidence")
+        keys = (
+            "effect",
+            "suggested_model",
+            "delta_bic",
+            "rmse_before",
+            "rmse_after",
+            "cv_rmse_before",
+            "cv_rmse_after",
+            "evidence",
+        )
         return {k: getattr(self, k) for k in keys}
 
 
@@ -385,14 +418,21 @@ class Diagnosis:
         return self.top.suggested_model if self.top else self.model
 
     def to_dict(self) -> dict[str, Any]:
-        out = {"model": self.model, "metrics": dict(self.metrics),
-               "where": [r.to_dict() for r in self.where],
-               "findings": [f.to_dict() for f in self.findings], "verdict": self.verdict}
+        out = {
+            "model": self.model,
+            "metrics": dict(self.metrics),
+            "where": [r.to_dict() for r in self.where],
+            "findings": [f.to_dict() for f in self.findings],
+            "verdict": self.verdict,
+        }
         if self.applied is not None:
-            out["applied"] = {"model": self.applied.model,
-                              "metrics": {k: float(self.applied.metrics[k])
-                                          for k in ("rmse", "nrmse", "aic", "bic")},
-                              "params": _params(self.applied)}
+            out["applied"] = {
+                "model": self.applied.model,
+                "metrics": {
+                    k: float(self.applied.metrics[k]) for k in ("rmse", "nrmse", "aic", "bic")
+                },
+                "params": _params(self.applied),
+            }
         return out
 
 
@@ -404,13 +444,20 @@ class Step:
     k: int
     rmse: float
     cv_rmse: float
-    delta_bic: float | None      # to the previous step
-    added: str | None            # the term added to reach this model
+    delta_bic: float | None  # to the previous step
+    added: str | None  # the term added to reach this model
     evidence: str
 
     def to_dict(self) -> dict[str, Any]:
-        return {"model": self.model, "k": self.k, "rmse": self.rmse, "cv_rmse": self.cv_rmse,
-                "delta_bic": self.delta_bic, "added": self.added, "evidence": self.evidence}
+        return {
+            "model": self.model,
+            "k": self.k,
+            "rmse": self.rmse,
+            "cv_rmse": self.cv_rmse,
+            "delta_bic": self.delta_bic,
+            "added": self.added,
+            "evidence": self.evidence,
+        }
 
 
 @dataclass(frozen=True)
@@ -423,13 +470,22 @@ class Explanation:
     diagnoses: tuple[Diagnosis, ...] = field(default=(), repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"steps": [s.to_dict() for s in self.steps], "final_model": self.final_model,
-                "verdict": self.verdict}
+        return {
+            "steps": [s.to_dict() for s in self.steps],
+            "final_model": self.final_model,
+            "verdict": self.verdict,
+        }
 
 
 # ---------------------------------------------------------------------------- entry points
-def compare(models: Sequence[str | Model], logs, *, stages: bool = False, seed: int = 0,
-            progress: Progress = None) -> Comparison:
+def compare(
+    models: Sequence[str | Model],
+    logs,
+    *,
+    stages: bool = False,
+    seed: int = 0,
+    progress: Progress = None,
+) -> Comparison:
     """Fit every model on the same data with the same settings; rank by BIC."""
     data = _data(logs, stages)
     specs = []
@@ -442,22 +498,38 @@ def compare(models: Sequence[str | Model], logs, *, stages: bool = False, seed: 
         _say(progress, f"fitting {spec}")
         res = fit(spec, data, seed=seed)
         cv = cv_rmse(spec, data, res.values, seed=seed)
-        scores.append(ModelScore(spec, parse_spec(spec).k, _metrics(res, cv), _params(res),
-                                 tuple(res.warnings), res))
+        scores.append(
+            ModelScore(
+                spec, parse_spec(spec).k, _metrics(res, cv), _params(res), tuple(res.warnings), res
+            )
+        )
     best = min(scores, key=lambda s: s.metrics["bic"]).model
     return Comparison(tuple(scores), best, data)
 
 
 def _evidence(sig: Signature, f: Finding) -> str:
-    cv = (f"CV rmse {f.cv_rmse_before:.4g} → {f.cv_rmse_after:.4g} ({-100 * f.cv_gain:+.1f} %)"
-          if math.isfinite(f.cv_rmse_after) else "CV not run (ΔBIC too small)")
-    return (f"{sig.text}; adding {f.effect}: ΔBIC {f.delta_bic:.1f}, rmse {f.rmse_before:.4g} → "
-            f"{f.rmse_after:.4g}, {cv}")
+    cv = (
+        f"CV rmse {f.cv_rmse_before:.4g} → {f.cv_rmse_after:.4g} ({-100 * f.cv_gain:+.1f} %)"
+        if math.isfinite(f.cv_rmse_after)
+        else "CV not run (ΔBIC too small)"
+    )
+    return (
+        f"{sig.text}; adding {f.effect}: ΔBIC {f.delta_bic:.1f}, rmse {f.rmse_before:.4g} → "
+        f"{f.rmse_after:.4g}, {cv}"
+    )
 
 
-def diagnose(model: str | Model, logs, *, stages: bool = False, seed: int = 0,
-             apply: bool = False, base: FitResult | None = None, base_cv: float | None = None,
-             progress: Progress = None) -> Diagnosis:
+def diagnose(
+    model: str | Model,
+    logs,
+    *,
+    stages: bool = False,
+    seed: int = 0,
+    apply: bool = False,
+    base: FitResult | None = None,
+    base_cv: float | None = None,
+    progress: Progress = None,
+) -> Diagnosis:
     """Where ``model`` fails on ``logs``, which effect is missing, and what to fit next."""
     model = parse_spec(model)
     data = _data(logs, stages)
@@ -478,14 +550,24 @@ def diagnose(model: str | Model, logs, *, stages: bool = False, seed: int = 0,
         _say(progress, f"testing {name}: refitting {bigger.spec}")
         res = refit(bigger, data, base, seed=seed)
         dbic = float(res.metrics["bic"] - base.metrics["bic"])
-        cv_after = cv_rmse(bigger, data, res.values, seed=seed) if dbic < DBIC_THRESHOLD \
-            else float("nan")
+        cv_after = (
+            cv_rmse(bigger, data, res.values, seed=seed) if dbic < DBIC_THRESHOLD else float("nan")
+        )
         sig = signature(name, data, base.residuals, pred, features=feats)
         if not sig.text or sig.text.startswith("no built-in"):
             sig = contribution_signature(name, base.residuals, res.residuals - base.residuals)
-        f = Finding(name, bigger.spec, dbic, float(base.metrics["rmse"]),
-                    float(res.metrics["rmse"]), float(base_cv), float(cv_after), "",
-                    signature=sig, fit=res)
+        f = Finding(
+            name,
+            bigger.spec,
+            dbic,
+            float(base.metrics["rmse"]),
+            float(res.metrics["rmse"]),
+            float(base_cv),
+            float(cv_after),
+            "",
+            signature=sig,
+            fit=res,
+        )
         counts = bool(dbic < DBIC_THRESHOLD and f.cv_gain >= CV_MARGIN)
         f = Finding(**{**f.__dict__, "evidence": _evidence(sig, f), "counts": counts})
         tested.append(f)
@@ -493,30 +575,70 @@ def diagnose(model: str | Model, logs, *, stages: bool = False, seed: int = 0,
     findings = tuple(f for f in tested if f.counts)
     verdict = f"missing: {findings[0].effect}" if findings else "adequate"
     applied = findings[0].fit if (apply and findings) else None
-    return Diagnosis(model.spec, _metrics(base, base_cv), regions, findings, verdict,
-                     tuple(tested), tuple(skipped), base, data, applied)
+    return Diagnosis(
+        model.spec,
+        _metrics(base, base_cv),
+        regions,
+        findings,
+        verdict,
+        tuple(tested),
+        tuple(skipped),
+        base,
+        data,
+        applied,
+    )
 
 
-def explain(model: str | Model, logs, max_steps: int = 4, *, stages: bool = False,
-            seed: int = 0, progress: Progress = None,
-            on_step: Callable[[Step], None] | None = None) -> Explanation:
+def explain(
+    model: str | Model,
+    logs,
+    max_steps: int = 4,
+    *,
+    stages: bool = False,
+    seed: int = 0,
+    progress: Progress = None,
+    on_step: Callable[[Step], None] | None = None,
+) -> Explanation:
     """Diagnose, add the top finding, refit; repeat until adequate or ``max_steps`` terms added."""
     data = _data(logs, stages)
     diag = diagnose(model, data, seed=seed, progress=progress)
-    steps = [Step(diag.model, parse_spec(diag.model).k, diag.metrics["rmse"],
-                  diag.metrics["cv_rmse"], None, None, "starting model")]
+    steps = [
+        Step(
+            diag.model,
+            parse_spec(diag.model).k,
+            diag.metrics["rmse"],
+            diag.metrics["cv_rmse"],
+            None,
+            None,
+            "starting model",
+        )
+    ]
     if on_step:
         on_step(steps[-1])
     diags = [diag]
     while not diag.adequate and len(steps) <= max_steps:
         top = diag.top
         assert top is not None and top.fit is not None
-        diag = diagnose(top.suggested_model, data, seed=seed, base=top.fit,
-                        base_cv=top.cv_rmse_after, progress=progress)
+        diag = diagnose(
+            top.suggested_model,
+            data,
+            seed=seed,
+            base=top.fit,
+            base_cv=top.cv_rmse_after,
+            progress=progress,
+        )
         diags.append(diag)
-        steps.append(Step(top.suggested_model, parse_spec(top.suggested_model).k,
-                          top.rmse_after, top.cv_rmse_after, top.delta_bic, top.effect,
-                          top.evidence))
+        steps.append(
+            Step(
+                top.suggested_model,
+                parse_spec(top.suggested_model).k,
+                top.rmse_after,
+                top.cv_rmse_after,
+                top.delta_bic,
+                top.effect,
+                top.evidence,
+            )
+        )
         if on_step:
             on_step(steps[-1])
     verdict = diag.verdict

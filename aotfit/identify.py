@@ -194,10 +194,14 @@ def _pso(model, data, space, seed, n_particles, iters, max_samples, progress):
         from pyswarms.single import GlobalBestPSO
 
         with _seeded_global_rng(seed):
-            opt = GlobalBestPSO(n_particles=n_particles, dimensions=model.k,
-                                options={"c1": 1.49, "c2": 1.49, "w": 0.72},
-                                bounds=(np.zeros(model.k), np.ones(model.k)),
-                                ftol=1e-6, ftol_iter=15)
+            opt = GlobalBestPSO(
+                n_particles=n_particles,
+                dimensions=model.k,
+                options={"c1": 1.49, "c2": 1.49, "w": 0.72},
+                bounds=(np.zeros(model.k), np.ones(model.k)),
+                ftol=1e-6,
+                ftol_iter=15,
+            )
             cost, pos = opt.optimize(objective, iters=iters, verbose=False)
     if bar is not None:
         bar.close()
@@ -236,8 +240,9 @@ def _lsq(model, data, space, start, max_nfev, covariance=True):
     for i, p in enumerate(space.specs):
         x0 = float(np.clip(start[i], p.lower, p.upper))
         if p.log:
-            params.add(p.name, value=math.log10(x0), min=math.log10(p.lower),
-                       max=math.log10(p.upper))
+            params.add(
+                p.name, value=math.log10(x0), min=math.log10(p.lower), max=math.log10(p.upper)
+            )
         else:
             params.add(p.name, value=x0, min=p.lower, max=p.upper)
     series, y, w = data.series, data.y, data.w
@@ -253,15 +258,15 @@ def _lsq(model, data, space, start, max_nfev, covariance=True):
             r = w * (model.evaluate(to_values(pars), series) - y)
         return np.where(np.isfinite(r), r, 1e30)
 
-    out = lmfit.minimize(residual, params, method="least_squares", max_nfev=max_nfev,
-                         x_scale="jac")
+    out = lmfit.minimize(residual, params, method="least_squares", max_nfev=max_nfev, x_scale="jac")
     x = to_values(out.params)
     if not covariance:
         return x, None, bool(out.success), str(out.message), int(out.nfev)
     internal = np.array([out.params[p.name].value for p in space.specs])
     r0 = residual(out.params)
-    cov_internal, n_jac = _covariance(lambda z: residual(_with(out.params, space.specs, z)),
-                                      internal, r0, space)
+    cov_internal, n_jac = _covariance(
+        lambda z: residual(_with(out.params, space.specs, z)), internal, r0, space
+    )
     jac = np.where(logmask, x * math.log(10.0), 1.0)  # d value / d internal
     cov = cov_internal * np.outer(jac, jac)
     return x, cov, bool(out.success), str(out.message), int(out.nfev) + n_jac
@@ -316,7 +321,7 @@ def _lag1_autocorrelation(r: np.ndarray, starts: np.ndarray) -> float:
     """
     num = den = 0.0
     for i in range(len(starts) - 1):
-        seg = r[int(starts[i]):int(starts[i + 1])]
+        seg = r[int(starts[i]) : int(starts[i + 1])]
         if len(seg) < 3:
             continue
         seg = seg - seg.mean()
@@ -378,22 +383,35 @@ def _warnings(model, x, stderr, corr, target, space) -> list[str]:
         if se is None or not math.isfinite(se):
             out.append(f"{p.name} is not identifiable from this data (no finite standard error)")
         elif se > max(abs(x[i]), 1e-300) and x[i] != 0.0:
-            out.append(f"{p.name} is poorly identified: stderr {se:.3g} exceeds its value {x[i]:.3g}")
+            out.append(
+                f"{p.name} is poorly identified: stderr {se:.3g} exceeds its value {x[i]:.3g}"
+            )
     if corr is not None:
         names = model.names
         for i in range(len(names)):
             for j in range(i + 1, len(names)):
                 if abs(corr[i, j]) > 0.95:
-                    out.append(f"{names[i]} and {names[j]} are strongly correlated "
-                               f"(r = {corr[i, j]:+.3f})")
+                    out.append(
+                        f"{names[i]} and {names[j]} are strongly correlated (r = {corr[i, j]:+.3f})"
+                    )
     return out
 
 
 # ---------------------------------------------------------------------------- entry point
-def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
-        stages: bool = False, pso_particles: int | None = None, pso_iters: int = 100,
-        pso_max_samples: int = 8000, lsq_max_nfev: int | None = None,
-        start: Mapping[str, float] | None = None, progress: bool = False) -> FitResult:
+def fit(
+    model: str | Model,
+    logs,
+    *,
+    method: str = "pso+lsq",
+    seed: int = 0,
+    stages: bool = False,
+    pso_particles: int | None = None,
+    pso_iters: int = 100,
+    pso_max_samples: int = 8000,
+    lsq_max_nfev: int | None = None,
+    start: Mapping[str, float] | None = None,
+    progress: bool = False,
+) -> FitResult:
     """Identify the parameters of ``model`` from ``logs``.
 
     Parameters
@@ -425,8 +443,9 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
     messages = []
     success = True
     if "pso" in method:
-        x, n, iters_done = _pso(model, data, space, seed, n_particles, pso_iters,
-                                pso_max_samples, progress)
+        x, n, iters_done = _pso(
+            model, data, space, seed, n_particles, pso_iters, pso_max_samples, progress
+        )
         nfev += n
         messages.append(f"PSO: {iters_done} iterations of {n_particles} particles")
     else:
@@ -436,8 +455,9 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
         max_nfev = lsq_max_nfev or 200 * (model.k + 1)
         if _pointwise(model) and data.n > 2 * pso_max_samples:
             # converge on the decimated samples first, then polish on all of them
-            x, _, _, _, n = _lsq(model, data.decimate(pso_max_samples), space, x, max_nfev,
-                                 covariance=False)
+            x, _, _, _, n = _lsq(
+                model, data.decimate(pso_max_samples), space, x, max_nfev, covariance=False
+            )
             nfev += n
         x, cov, ok, msg, n = _lsq(model, data, space, x, max_nfev)
         nfev += n
@@ -458,21 +478,42 @@ def fit(model: str | Model, logs, *, method: str = "pso+lsq", seed: int = 0,
             stderr = [float(s) if math.isfinite(s) else None for s in d]
             corr = cov / np.outer(d, d)
     unit_target = data.target
-    params = {p.name: ParamValue(float(x[i]), stderr[i], p.unit_for(unit_target))
-              for i, p in enumerate(model.param_specs)}
-    warns = _warnings(model, x, stderr, corr, unit_target, space) if "lsq" in method else \
-        _warnings(model, x, [0.0] * model.k, None, unit_target, space)
+    params = {
+        p.name: ParamValue(float(x[i]), stderr[i], p.unit_for(unit_target))
+        for i, p in enumerate(model.param_specs)
+    }
+    warns = (
+        _warnings(model, x, stderr, corr, unit_target, space)
+        if "lsq" in method
+        else _warnings(model, x, [0.0] * model.k, None, unit_target, space)
+    )
     if not success:
         warns.insert(0, "the fit did not converge: " + "; ".join(messages))
     return FitResult(
-        model=model.spec, method=method, seed=seed, success=success,
-        message="; ".join(messages), params=params, covariance=cov, correlation=corr,
-        metrics=metrics(data.y, pred, model.k, data.w), residuals=pred - data.y,
-        warnings=tuple(warns), nfev=nfev, elapsed_s=time.perf_counter() - t0,
-        target=data.target, mode=data.mode, logs=tuple(lg.describe() for lg in data.logs),
+        model=model.spec,
+        method=method,
+        seed=seed,
+        success=success,
+        message="; ".join(messages),
+        params=params,
+        covariance=cov,
+        correlation=corr,
+        metrics=metrics(data.y, pred, model.k, data.w),
+        residuals=pred - data.y,
+        warnings=tuple(warns),
+        nfev=nfev,
+        elapsed_s=time.perf_counter() - t0,
+        target=data.target,
+        mode=data.mode,
+        logs=tuple(lg.describe() for lg in data.logs),
         constants={"v_eps": data.series.v_eps, "n_ref": data.series.n_ref, "v_star": V_STAR},
-        options={"stages": stages, "pso_particles": n_particles, "pso_iters": pso_iters,
-                 "pso_max_samples": pso_max_samples, "residual_lag1_autocorrelation": rho},
+        options={
+            "stages": stages,
+            "pso_particles": n_particles,
+            "pso_iters": pso_iters,
+            "pso_max_samples": pso_max_samples,
+            "residual_lag1_autocorrelation": rho,
+        },
     )
 
 
@@ -481,5 +522,3 @@ def predict(result: FitResult | Mapping, data: FitData) -> np.ndarray:
     d = result.to_dict() if isinstance(result, FitResult) else result
     model = parse_spec(d["model"])
     return model.evaluate({k: v["value"] for k, v in d["params"].items()}, data.series)
-
-

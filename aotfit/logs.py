@@ -82,20 +82,39 @@ _ALIASES: dict[str, str] = {
     "friction": "friction_force",
 }
 
-_SI_UNITS: dict[str, str] = {"[time]": "s", "[length]": "m", _SPEED: "m/s", _FORCE: "N",
-                             "1 / [time]": "Hz", "": "-"}
-_DIM_NAMES: dict[str, str] = {"[time]": "time", "[length]": "length", _SPEED: "velocity",
-                              _FORCE: "force", "1 / [time]": "frequency", "": "dimensionless"}
-_DISPLAY_UNITS: dict[str, str] = {"time": "s", "position": "mm", "displacement": "mm",
-                                  "velocity": "mm/s", "normal_force": "N", "friction_force": "N"}
+_SI_UNITS: dict[str, str] = {
+    "[time]": "s",
+    "[length]": "m",
+    _SPEED: "m/s",
+    _FORCE: "N",
+    "1 / [time]": "Hz",
+    "": "-",
+}
+_DIM_NAMES: dict[str, str] = {
+    "[time]": "time",
+    "[length]": "length",
+    _SPEED: "velocity",
+    _FORCE: "force",
+    "1 / [time]": "frequency",
+    "": "dimensionless",
+}
+_DISPLAY_UNITS: dict[str, str] = {
+    "time": "s",
+    "position": "mm",
+    "displacement": "mm",
+    "velocity": "mm/s",
+    "normal_force": "N",
+    "friction_force": "N",
+}
 _SIGNED = ("friction_force", "friction_coefficient")
-_SIGN_TOL = 0.05            # a sign "counts" beyond 5 % of the largest magnitude
-_UNIFORM_TOL = 0.01         # time steps within 1 % of the median step are uniform
-_WINDOW_FRACTION = 0.05     # Savitzky-Golay window = 5 % of the shortest stroke
+_SIGN_TOL = 0.05  # a sign "counts" beyond 5 % of the largest magnitude
+_UNIFORM_TOL = 0.01  # time steps within 1 % of the median step are uniform
+_WINDOW_FRACTION = 0.05  # Savitzky-Golay window = 5 % of the shortest stroke
 _WINDOW_MIN, _WINDOW_MAX = 5, 101
 _MISSING = frozenset({"", "nan", "-nan", "+nan", "na", "n/a", "null"})
-_NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|infinity)",
-                        re.IGNORECASE)
+_NUMBER_RE = re.compile(
+    r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|infinity)", re.IGNORECASE
+)
 _NAME_RE = re.compile(r"(?P<name>[^\[\]]*?)\s*(?:\[(?P<unit>[^\[\]]*)\])?")
 _UNIT_CHARS_RE = re.compile(r"[\w .*/^()%°µμΩ·-]+")
 _DIMENSIONLESS = frozenset({"", "-", "1"})
@@ -161,8 +180,10 @@ class Log:
     dropped_rows: int = 0
 
     def __repr__(self) -> str:
-        return (f"Log(path={self.path!r}, kind={self.kind!r}, n_rows={self.n_rows}, "
-                f"columns={list(self.columns)}, combo={self.combo!r})")
+        return (
+            f"Log(path={self.path!r}, kind={self.kind!r}, n_rows={self.n_rows}, "
+            f"columns={list(self.columns)}, combo={self.combo!r})"
+        )
 
     @property
     def n_rows(self) -> int:
@@ -249,14 +270,29 @@ class Log:
 
     def describe(self) -> dict[str, Any]:
         """Return a small JSON-ready summary of the log's provenance."""
-        return {"path": self.path, "sha256": self.sha256, "kind": self.kind,
-                "steel": self.steel, "fluid": self.fluid, "rock": self.rock,
-                "replicate": self.replicate, "n_rows": self.n_rows}
+        return {
+            "path": self.path,
+            "sha256": self.sha256,
+            "kind": self.kind,
+            "steel": self.steel,
+            "fluid": self.fluid,
+            "rock": self.rock,
+            "replicate": self.replicate,
+            "n_rows": self.n_rows,
+        }
 
     @classmethod
-    def from_arrays(cls, kind: str, columns: Mapping[str, Any], meta: Mapping[str, Any] | None = None,
-                    path: str = "<memory>", units: Mapping[str, str] | None = None, *,
-                    unsigned_force: bool = False, drop_nan: bool = False) -> Log:
+    def from_arrays(
+        cls,
+        kind: str,
+        columns: Mapping[str, Any],
+        meta: Mapping[str, Any] | None = None,
+        path: str = "<memory>",
+        units: Mapping[str, str] | None = None,
+        *,
+        unsigned_force: bool = False,
+        drop_nan: bool = False,
+    ) -> Log:
         """Build a log from SI arrays, checking the same rules as the file reader.
 
         Parameters
@@ -296,8 +332,9 @@ class Log:
             except (TypeError, ValueError) as exc:
                 raise LogFormatError(f"{path}: column {name!r}: expected numbers ({exc})") from None
             if array.ndim != 1:
-                raise LogFormatError(f"{path}: column {name!r}: expected a 1-D array, "
-                                     f"got shape {array.shape}")
+                raise LogFormatError(
+                    f"{path}: column {name!r}: expected a 1-D array, got shape {array.shape}"
+                )
             arrays[name] = array
         if len({a.size for a in arrays.values()}) > 1:
             sizes = ", ".join(f"{k}={a.size}" for k, a in arrays.items())
@@ -312,15 +349,30 @@ class Log:
         for name in sorted(arrays):
             digest.update(name.encode())
             digest.update(np.ascontiguousarray(arrays[name]).tobytes())
-        return _finish(path, found, arrays, clean_meta, digest.hexdigest(), unit_strings,
-                       lambda row: f"{path}: row {row}", None, unsigned_force, drop_nan)
+        return _finish(
+            path,
+            found,
+            arrays,
+            clean_meta,
+            digest.hexdigest(),
+            unit_strings,
+            lambda row: f"{path}: row {row}",
+            None,
+            unsigned_force,
+            drop_nan,
+        )
 
 
 # --------------------------------------------------------------------------- public readers
 
 
-def read_log(path: str | os.PathLike[str], *, unsigned_force: bool = False, drop_nan: bool = False,
-             kind: str | None = None) -> Log:
+def read_log(
+    path: str | os.PathLike[str],
+    *,
+    unsigned_force: bool = False,
+    drop_nan: bool = False,
+    kind: str | None = None,
+) -> Log:
     """Read one log file.
 
     Parameters
@@ -355,22 +407,36 @@ def read_log(path: str | os.PathLike[str], *, unsigned_force: bool = False, drop
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise LogFormatError(f"{label}: expected UTF-8 text, got byte {raw[exc.start]:#04x} "
-                             f"at offset {exc.start}") from None
-    return _parse(text, label, hashlib.sha256(raw).hexdigest(), unsigned_force=unsigned_force,
-                  drop_nan=drop_nan, kind=kind)
+        raise LogFormatError(
+            f"{label}: expected UTF-8 text, got byte {raw[exc.start]:#04x} at offset {exc.start}"
+        ) from None
+    return _parse(
+        text,
+        label,
+        hashlib.sha256(raw).hexdigest(),
+        unsigned_force=unsigned_force,
+        drop_nan=drop_nan,
+        kind=kind,
+    )
 
 
-def read_logs(paths: Iterable[str | os.PathLike[str]] | str | os.PathLike[str],
-              **kwargs: Any) -> list[Log]:
+def read_logs(
+    paths: Iterable[str | os.PathLike[str]] | str | os.PathLike[str], **kwargs: Any
+) -> list[Log]:
     """Read several log files with the same options (see :func:`read_log`)."""
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     return [read_log(p, **kwargs) for p in paths]
 
 
-def parse_log_text(text: str, path: str = "<string>", *, unsigned_force: bool = False,
-                   drop_nan: bool = False, kind: str | None = None) -> Log:
+def parse_log_text(
+    text: str,
+    path: str = "<string>",
+    *,
+    unsigned_force: bool = False,
+    drop_nan: bool = False,
+    kind: str | None = None,
+) -> Log:
     """Parse the text of a log; same rules and options as :func:`read_log`.
 
     ``sha256`` is the hash of the UTF-8 encoding of `text`.
@@ -384,9 +450,9 @@ def parse_log_text(text: str, path: str = "<string>", *, unsigned_force: bool = 
 
 @dataclass
 class _Field:
-    name: str        # canonical
-    raw: str         # as written
-    unit: str        # as written, "-" for dimensionless
+    name: str  # canonical
+    raw: str  # as written
+    unit: str  # as written, "-" for dimensionless
     scale: float
     offset: float
 
@@ -413,9 +479,20 @@ def _unit_info(unit: str) -> tuple[float, float, str] | str:
         dims = one.dimensionality
     # pint's expression parser can fail on malformed text in many ways, including bare
     # asserts (e.g. for "mm/"); all of them mean "not a unit" here.
-    except (pint.errors.PintError, ValueError, TypeError, AttributeError, KeyError, SyntaxError,
-            tokenize.TokenError, ZeroDivisionError, OverflowError, IndexError, RecursionError,
-            AssertionError):
+    except (
+        pint.errors.PintError,
+        ValueError,
+        TypeError,
+        AttributeError,
+        KeyError,
+        SyntaxError,
+        tokenize.TokenError,
+        ZeroDivisionError,
+        OverflowError,
+        IndexError,
+        RecursionError,
+        AssertionError,
+    ):
         return f"unknown unit {unit!r}"
     scale, offset = float(one.magnitude) - float(zero.magnitude), float(zero.magnitude)
     if not (np.isfinite(scale) and np.isfinite(offset)) or scale == 0.0:
@@ -438,8 +515,9 @@ def _resolve_unit(unit: str, expected: str | None, where: str) -> tuple[float, f
     scale, offset, dims = info
     if expected is not None and not _same_dims(dims, expected):
         shown = f"[{unit}]" if unit not in _DIMENSIONLESS else "no unit (dimensionless)"
-        raise LogFormatError(f"{where}: expected a unit of {_dim_name(expected)}, got {shown} "
-                             f"of {_dim_name(dims)}")
+        raise LogFormatError(
+            f"{where}: expected a unit of {_dim_name(expected)}, got {shown} of {_dim_name(dims)}"
+        )
     return scale, offset
 
 
@@ -458,8 +536,9 @@ def _split_name(cell: str, where: str) -> tuple[str, str]:
     return match.group("name"), unit if unit else "-"
 
 
-def _parse(text: str, path: str, sha: str, *, unsigned_force: bool, drop_nan: bool,
-           kind: str | None) -> Log:
+def _parse(
+    text: str, path: str, sha: str, *, unsigned_force: bool, drop_nan: bool, kind: str | None
+) -> Log:
     if kind is not None and kind not in KINDS:
         raise LogFormatError(f"{path}: unknown kind {kind!r}: expected one of {', '.join(KINDS)}")
     text = text[1:] if text.startswith("\ufeff") else text
@@ -477,8 +556,10 @@ def _parse(text: str, path: str, sha: str, *, unsigned_force: bool, drop_nan: bo
             break
         _read_meta_line(stripped[1:].strip(), path, index + 1, raw_meta)
     if header_index is None:
-        raise LogFormatError(f"{path}:{len(lines)}: no header line: expected a line of column "
-                             "names such as 'time [s],velocity [mm/s],...' after the metadata")
+        raise LogFormatError(
+            f"{path}:{len(lines)}: no header line: expected a line of column "
+            "names such as 'time [s],velocity [mm/s],...' after the metadata"
+        )
     header_line = header_index + 1
     fields, delimiter = _read_header(lines[header_index], path, header_line)
     meta, declared, meta_lines = _meta_from_raw(raw_meta, path)
@@ -486,7 +567,7 @@ def _parse(text: str, path: str, sha: str, *, unsigned_force: bool, drop_nan: bo
     found = _resolve_kind(path, header_line, declared, kind, set(names), meta_lines.get("kind"))
     _check_required(path, header_line, found, names, meta)
 
-    body = lines[header_index + 1:]
+    body = lines[header_index + 1 :]
     keep = [i for i, line in enumerate(body) if line.strip()]
     rows = [body[i] for i in keep]
     line_numbers = np.asarray(keep, dtype=np.int64) + header_line + 1
@@ -498,8 +579,10 @@ def _parse(text: str, path: str, sha: str, *, unsigned_force: bool, drop_nan: bo
     bad_rows, bad_cols = np.nonzero(np.isinf(table))
     if bad_rows.size:
         r, c = bad_rows[0], bad_cols[0]
-        raise LogFormatError(f"{path}:{line_numbers[r]}: column '{fields[c].name}': expected a "
-                             f"finite number, got {cell(r, c)!r}")
+        raise LogFormatError(
+            f"{path}:{line_numbers[r]}: column '{fields[c].name}': expected a "
+            f"finite number, got {cell(r, c)!r}"
+        )
     columns: dict[str, np.ndarray] = {}
     for c, field in enumerate(fields):
         values = np.ascontiguousarray(table[:, c])
@@ -508,12 +591,24 @@ def _parse(text: str, path: str, sha: str, *, unsigned_force: bool, drop_nan: bo
                 values = values * field.scale + field.offset
             bad = np.flatnonzero(np.isinf(values))
             if bad.size:
-                raise LogFormatError(f"{path}:{line_numbers[bad[0]]}: column '{field.name}': "
-                                     f"value {cell(bad[0], c)!r} [{field.unit}] is out of range "
-                                     "in SI")
+                raise LogFormatError(
+                    f"{path}:{line_numbers[bad[0]]}: column '{field.name}': "
+                    f"value {cell(bad[0], c)!r} [{field.unit}] is out of range "
+                    "in SI"
+                )
         columns[field.name] = values
-    return _finish(path, found, columns, meta, sha, {f.name: f.unit for f in fields},
-                   lambda row: f"{path}:{line_numbers[row]}", cell, unsigned_force, drop_nan)
+    return _finish(
+        path,
+        found,
+        columns,
+        meta,
+        sha,
+        {f.name: f.unit for f in fields},
+        lambda row: f"{path}:{line_numbers[row]}",
+        cell,
+        unsigned_force,
+        drop_nan,
+    )
 
 
 def _read_meta_line(body: str, path: str, line: int, raw_meta: dict) -> None:
@@ -522,8 +617,10 @@ def _read_meta_line(body: str, path: str, line: int, raw_meta: dict) -> None:
     key_part, colon, value = body.partition(":")
     where = f"{path}:{line}"
     if not colon or not key_part.strip():
-        raise LogFormatError(f"{where}: malformed metadata line: expected '# key: value' "
-                             f"(or '## comment'), got {('#' + body)!r}")
+        raise LogFormatError(
+            f"{where}: malformed metadata line: expected '# key: value' "
+            f"(or '## comment'), got {('#' + body)!r}"
+        )
     name, unit = _split_name(key_part, f"{where}: metadata {key_part.strip()!r}")
     key = re.sub(r"[\s\-]+", "_", name.strip().lower())
     if not key:
@@ -533,8 +630,9 @@ def _read_meta_line(body: str, path: str, line: int, raw_meta: dict) -> None:
     raw_meta[key] = (value.strip(), unit, line)
 
 
-def _meta_from_raw(raw_meta: dict[str, tuple[str, str, int]], path: str
-                   ) -> tuple[dict[str, Any], str | None, dict[str, int]]:
+def _meta_from_raw(
+    raw_meta: dict[str, tuple[str, str, int]], path: str
+) -> tuple[dict[str, Any], str | None, dict[str, int]]:
     meta: dict[str, Any] = {}
     declared = None
     lines = {key: line for key, (_, _, line) in raw_meta.items()}
@@ -543,15 +641,17 @@ def _meta_from_raw(raw_meta: dict[str, tuple[str, str, int]], path: str
         if key == "kind":
             declared = value.lower()
             if declared not in KINDS:
-                raise LogFormatError(f"{where}: unknown kind {value!r}: expected one of "
-                                     f"{', '.join(KINDS)}")
+                raise LogFormatError(
+                    f"{where}: unknown kind {value!r}: expected one of {', '.join(KINDS)}"
+                )
         elif key in _META_QUANTITIES:
             expected, si = _META_QUANTITIES[key]
             if not _NUMBER_RE.fullmatch(value) or not np.isfinite(float(value)):
                 raise LogFormatError(f"{where}: expected a number in [{unit}], got {value!r}")
             if unit == "-":
-                raise LogFormatError(f"{where}: expected a unit in brackets, e.g. "
-                                     f"'# {key} [{si}]: {value}'")
+                raise LogFormatError(
+                    f"{where}: expected a unit in brackets, e.g. '# {key} [{si}]: {value}'"
+                )
             scale, offset = _resolve_unit(unit, expected, where)
             meta[key] = float(value) * scale + offset
         elif key == "replicate":
@@ -584,10 +684,15 @@ def _meta_from_mapping(meta: Mapping[str, Any], path: str) -> dict[str, Any]:
         if value is None:
             continue
         if key in _META_QUANTITIES:
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
-                    or not np.isfinite(value):
-                raise LogFormatError(f"{path}: metadata '{key}': expected a number in "
-                                     f"{_META_QUANTITIES[key][1]}, got {value!r}")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float, np.number))
+                or not np.isfinite(value)
+            ):
+                raise LogFormatError(
+                    f"{path}: metadata '{key}': expected a number in "
+                    f"{_META_QUANTITIES[key][1]}, got {value!r}"
+                )
             clean[key] = float(value)
         elif key == "replicate":
             clean[key] = _maybe_int(value)
@@ -608,8 +713,10 @@ def _read_header(line: str, path: str, line_no: int) -> tuple[list[_Field], str]
     delimiter = delimiter if counts[delimiter] else ","
     cells = line.split(delimiter)
     if all(_NUMBER_RE.fullmatch(c.strip()) for c in cells):
-        raise LogFormatError(f"{path}:{line_no}: no header line: expected column names such as "
-                             f"'time [s]', got numbers {line.strip()[:60]!r}")
+        raise LogFormatError(
+            f"{path}:{line_no}: no header line: expected column names such as "
+            f"'time [s]', got numbers {line.strip()[:60]!r}"
+        )
     fields: list[_Field] = []
     seen: dict[str, int] = {}
     for number, cell in enumerate(cells, start=1):
@@ -619,27 +726,33 @@ def _read_header(line: str, path: str, line_no: int) -> tuple[list[_Field], str]
         if not name:
             raise LogFormatError(f"{where}: expected a column name, got {cell.strip()!r}")
         if name in seen:
-            raise LogFormatError(f"{path}:{line_no}: column {number} {cell.strip()!r} duplicates "
-                                 f"column {seen[name]} ('{name}')")
+            raise LogFormatError(
+                f"{path}:{line_no}: column {number} {cell.strip()!r} duplicates "
+                f"column {seen[name]} ('{name}')"
+            )
         seen[name] = number
         expected = CANONICAL_COLUMNS.get(name)
         if expected and unit == "-":
-            raise LogFormatError(f"{path}:{line_no}: column '{name}': expected a unit of "
-                                 f"{_dim_name(expected)} in brackets, e.g. '{name} "
-                                 f"[{_SI_UNITS[expected]}]', got no unit")
+            raise LogFormatError(
+                f"{path}:{line_no}: column '{name}': expected a unit of "
+                f"{_dim_name(expected)} in brackets, e.g. '{name} "
+                f"[{_SI_UNITS[expected]}]', got no unit"
+            )
         scale, offset = _resolve_unit(unit, expected, f"{path}:{line_no}: column '{name}'")
         fields.append(_Field(name, cell.strip(), unit, scale, offset))
     return fields, delimiter
 
 
-def _parse_rows(rows: list[str], line_numbers: np.ndarray, fields: list[_Field], delimiter: str,
-                path: str) -> np.ndarray:
+def _parse_rows(
+    rows: list[str], line_numbers: np.ndarray, fields: list[_Field], delimiter: str, path: str
+) -> np.ndarray:
     """Fast path with numpy's C reader; on any failure rescan to name the first bad cell."""
     width = len(fields)
     if rows:
         try:
-            table = np.loadtxt(rows, delimiter=delimiter, comments=None, ndmin=2,
-                               dtype=np.float64, quotechar=None)
+            table = np.loadtxt(
+                rows, delimiter=delimiter, comments=None, ndmin=2, dtype=np.float64, quotechar=None
+            )
             if table.shape == (len(rows), width):
                 return table
         except ValueError:
@@ -647,13 +760,17 @@ def _parse_rows(rows: list[str], line_numbers: np.ndarray, fields: list[_Field],
     table = np.empty((len(rows), width), dtype=np.float64)
     for r, row in enumerate(rows):
         if row.lstrip().startswith("#"):
-            raise LogFormatError(f"{path}:{line_numbers[r]}: expected a data row, got a '#' line "
-                                 "(metadata lines must come before the header)")
+            raise LogFormatError(
+                f"{path}:{line_numbers[r]}: expected a data row, got a '#' line "
+                "(metadata lines must come before the header)"
+            )
         cells = row.split(delimiter)
         if len(cells) != width:
             shown = {"\t": "tab"}.get(delimiter, repr(delimiter))
-            raise LogFormatError(f"{path}:{line_numbers[r]}: expected {width} cells separated by "
-                                 f"{shown} (as in the header), got {len(cells)}")
+            raise LogFormatError(
+                f"{path}:{line_numbers[r]}: expected {width} cells separated by "
+                f"{shown} (as in the header), got {len(cells)}"
+            )
         for c, raw in enumerate(cells):
             cell = raw.strip()
             if cell.lower() in _MISSING:
@@ -661,8 +778,10 @@ def _parse_rows(rows: list[str], line_numbers: np.ndarray, fields: list[_Field],
             elif _NUMBER_RE.fullmatch(cell):
                 table[r, c] = float(cell)
             else:
-                raise LogFormatError(f"{path}:{line_numbers[r]}: column '{fields[c].name}': "
-                                     f"expected a number, got {cell[:40]!r}")
+                raise LogFormatError(
+                    f"{path}:{line_numbers[r]}: column '{fields[c].name}': "
+                    f"expected a number, got {cell[:40]!r}"
+                )
     return table
 
 
@@ -680,52 +799,74 @@ def _infer_kind(names: set[str]) -> str | None:
     return None
 
 
-def _resolve_kind(path: str, header_line: int | None, declared: str | None, requested: str | None,
-                  names: set[str], kind_line: int | None = None) -> str:
+def _resolve_kind(
+    path: str,
+    header_line: int | None,
+    declared: str | None,
+    requested: str | None,
+    names: set[str],
+    kind_line: int | None = None,
+) -> str:
     if requested is not None and requested not in KINDS:
-        raise LogFormatError(f"{path}: unknown kind {requested!r}: expected one of "
-                             f"{', '.join(KINDS)}")
+        raise LogFormatError(
+            f"{path}: unknown kind {requested!r}: expected one of {', '.join(KINDS)}"
+        )
     if declared is not None and declared not in KINDS:
-        raise LogFormatError(f"{path}: unknown kind {declared!r}: expected one of "
-                             f"{', '.join(KINDS)}")
+        raise LogFormatError(
+            f"{path}: unknown kind {declared!r}: expected one of {', '.join(KINDS)}"
+        )
     if declared and requested and declared != requested:
         at = f"{path}:{kind_line}" if kind_line else path
-        raise LogFormatError(f"{at}: conflicting kind: the log says {declared!r}, "
-                             f"the caller asked for {requested!r}")
+        raise LogFormatError(
+            f"{at}: conflicting kind: the log says {declared!r}, the caller asked for {requested!r}"
+        )
     inferred = _infer_kind(names)
     chosen = requested or declared
     at = f"{path}:{header_line}" if header_line else path
     listed = ", ".join(sorted(names)) or "none"
     if chosen is None:
         if inferred is None:
-            raise LogFormatError(f"{at}: cannot infer the kind from columns ({listed}): expected "
-                                 "a '# kind: tribometer|shaker|curve' line")
+            raise LogFormatError(
+                f"{at}: cannot infer the kind from columns ({listed}): expected "
+                "a '# kind: tribometer|shaker|curve' line"
+            )
         return inferred
     if inferred is not None and inferred != chosen:
-        raise LogFormatError(f"{at}: conflicting kind: kind is {chosen!r} but the columns "
-                             f"({listed}) look like a {inferred} log")
+        raise LogFormatError(
+            f"{at}: conflicting kind: kind is {chosen!r} but the columns "
+            f"({listed}) look like a {inferred} log"
+        )
     return chosen
 
 
-def _check_required(path: str, header_line: int | None, kind: str, names: list[str],
-                    meta: Mapping[str, Any]) -> None:
+def _check_required(
+    path: str, header_line: int | None, kind: str, names: list[str], meta: Mapping[str, Any]
+) -> None:
     have = set(names)
     need: list[tuple[str, ...]] = {
-        "tribometer": [("time",), ("velocity", "position"),
-                       ("friction_force", "friction_coefficient")],
+        "tribometer": [
+            ("time",),
+            ("velocity", "position"),
+            ("friction_force", "friction_coefficient"),
+        ],
         "shaker": [("time",), ("displacement",), ("friction_force",)],
         "curve": [("velocity",), ("friction_coefficient",)],
     }[kind]
     force_only = "friction_force" in have and "friction_coefficient" not in have
-    if (kind == "shaker" or force_only) and "normal_force" not in have \
-            and "normal_load" not in meta:
+    if (
+        (kind == "shaker" or force_only)
+        and "normal_force" not in have
+        and "normal_load" not in meta
+    ):
         need.append(("normal_force", "normal_load (metadata)"))
     at = f"{path}:{header_line}" if header_line else path
     for options in need:
         if not have.intersection(options):
             wanted = " or ".join(f"'{o}'" for o in options)
-            raise LogFormatError(f"{at}: {kind} log is missing required column {wanted}; "
-                                 f"columns present: {', '.join(names) or 'none'}")
+            raise LogFormatError(
+                f"{at}: {kind} log is missing required column {wanted}; "
+                f"columns present: {', '.join(names) or 'none'}"
+            )
 
 
 def _velocity_reverses(v: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -750,9 +891,18 @@ def _looks_unsigned(values: np.ndarray, v: np.ndarray) -> bool:
     return float(np.median(values[masks[0]])) * float(np.median(values[masks[1]])) > 0
 
 
-def _finish(path: str, kind: str, columns: dict[str, np.ndarray], meta: dict[str, Any], sha: str,
-            units: dict[str, str], where: Callable[[int], str],
-            cell: Callable[[int, int], str] | None, unsigned_force: bool, drop_nan: bool) -> Log:
+def _finish(
+    path: str,
+    kind: str,
+    columns: dict[str, np.ndarray],
+    meta: dict[str, Any],
+    sha: str,
+    units: dict[str, str],
+    where: Callable[[int], str],
+    cell: Callable[[int, int], str] | None,
+    unsigned_force: bool,
+    drop_nan: bool,
+) -> Log:
     """Apply the row rules shared by files and arrays, derive velocity, apply the sign rule.
 
     `where(row)` names a row in messages (``path:LINE`` or ``path: row N``);
@@ -765,8 +915,10 @@ def _finish(path: str, kind: str, columns: dict[str, np.ndarray], meta: dict[str
     if nan_rows.size and not drop_nan:
         r, c = nan_rows[0], nan_cols[0]
         got = cell(r, c) if cell else "nan"
-        raise LogFormatError(f"{where(r)}: column '{names[c]}': expected a number, got missing "
-                             f"value {got!r}; pass drop_nan=True (--drop-nan) to drop such rows")
+        raise LogFormatError(
+            f"{where(r)}: column '{names[c]}': expected a number, got missing "
+            f"value {got!r}; pass drop_nan=True (--drop-nan) to drop such rows"
+        )
     if nan_rows.size:
         keep = ~np.isnan(table).any(axis=1)
         dropped = int((~keep).sum())
@@ -788,15 +940,19 @@ def _finish(path: str, kind: str, columns: dict[str, np.ndarray], meta: dict[str
         if back.size:
             r = int(back[0]) + 1
             t = columns["time"]
-            raise LogFormatError(f"{where(r)}: column 'time': expected strictly increasing time, "
-                                 f"got {t[r]:.10g} s after {t[r - 1]:.10g} s")
+            raise LogFormatError(
+                f"{where(r)}: column 'time': expected strictly increasing time, "
+                f"got {t[r]:.10g} s after {t[r - 1]:.10g} s"
+            )
     derived = False
     if "velocity" not in columns:
         source = "position" if "position" in columns else "displacement"
         velocity = derive_velocity(columns["time"], columns[source])
         if not np.all(np.isfinite(velocity)):
-            raise LogFormatError(f"{path}: column '{source}': velocity derived from it is not "
-                                 "finite (values out of range)")
+            raise LogFormatError(
+                f"{path}: column '{source}': velocity derived from it is not "
+                "finite (values out of range)"
+            )
         columns["velocity"] = velocity
         units = {**units, "velocity": "m/s"}
         derived = True
@@ -810,12 +966,20 @@ def _finish(path: str, kind: str, columns: dict[str, np.ndarray], meta: dict[str
             raise LogFormatError(
                 f"{path}: column '{name}': expected a force signed like the sliding velocity, but "
                 f"it never changes sign while the velocity does; if the log records magnitudes, "
-                f"pass unsigned_force=True (--unsigned-force) to take the sign from the velocity")
+                f"pass unsigned_force=True (--unsigned-force) to take the sign from the velocity"
+            )
     for array in columns.values():
         array.flags.writeable = False
-    return Log(path=path, kind=kind, meta=_FrozenDict(meta), columns=_FrozenDict(columns),
-               sha256=sha, units=_FrozenDict(units), velocity_derived=derived,
-               dropped_rows=dropped)
+    return Log(
+        path=path,
+        kind=kind,
+        meta=_FrozenDict(meta),
+        columns=_FrozenDict(columns),
+        sha256=sha,
+        units=_FrozenDict(units),
+        velocity_derived=derived,
+        dropped_rows=dropped,
+    )
 
 
 # --------------------------------------------------------------------------- velocity
@@ -945,10 +1109,16 @@ def _display(unit: str, dims: str | None, name: str) -> tuple[float, float]:
     return scale, offset
 
 
-def format_log(log: Log | None = None, *, kind: str | None = None,
-               columns: Mapping[str, Any] | None = None, meta: Mapping[str, Any] | None = None,
-               units: Mapping[str, str] | None = None, delimiter: str = ",",
-               float_format: str = "%.10g") -> str:
+def format_log(
+    log: Log | None = None,
+    *,
+    kind: str | None = None,
+    columns: Mapping[str, Any] | None = None,
+    meta: Mapping[str, Any] | None = None,
+    units: Mapping[str, str] | None = None,
+    delimiter: str = ",",
+    float_format: str = "%.10g",
+) -> str:
     """Write the CSV text of a log (metadata lines, header with units, rows).
 
     Parameters

@@ -38,13 +38,17 @@ def _f(x: float, digits: int = 4) -> str:
 
 def format_comparison(cmp_) -> str:
     """The comparison table as text."""
-    rows = [f"{'model':28s} {'k':>3s} {'rmse':>10s} {'nrmse':>9s} {'AIC':>11s} {'BIC':>11s} "
-            f"{'ΔBIC':>9s} {'CV rmse':>10s}"]
+    rows = [
+        f"{'model':28s} {'k':>3s} {'rmse':>10s} {'nrmse':>9s} {'AIC':>11s} {'BIC':>11s} "
+        f"{'ΔBIC':>9s} {'CV rmse':>10s}"
+    ]
     for m in cmp_.models:
         mt = m.metrics
-        rows.append(f"{m.model:28s} {m.k:3d} {_f(mt['rmse']):>10s} {_f(mt['nrmse'], 3):>9s} "
-                    f"{mt['aic']:11.1f} {mt['bic']:11.1f} {cmp_.delta_bic(m.model):9.1f} "
-                    f"{_f(mt['cv_rmse']):>10s}")
+        rows.append(
+            f"{m.model:28s} {m.k:3d} {_f(mt['rmse']):>10s} {_f(mt['nrmse'], 3):>9s} "
+            f"{mt['aic']:11.1f} {mt['bic']:11.1f} {cmp_.delta_bic(m.model):9.1f} "
+            f"{_f(mt['cv_rmse']):>10s}"
+        )
     rows.append(f"best (lowest BIC): {cmp_.best}")
     for m in cmp_.models:
         for w in m.warnings:
@@ -55,16 +59,25 @@ def format_comparison(cmp_) -> str:
 def format_diagnosis(d, next_command: str | None = None) -> str:
     """The diagnosis as text: metrics, where it fails, candidates, verdict, next step."""
     mt = d.metrics
-    out = [f"model {d.model}: rmse {_f(mt['rmse'])}, nrmse {_f(mt['nrmse'], 3)}, "
-           f"BIC {mt['bic']:.1f}, CV rmse {_f(mt['cv_rmse'])}", "", "where it fails:"]
+    out = [
+        f"model {d.model}: rmse {_f(mt['rmse'])}, nrmse {_f(mt['nrmse'], 3)}, "
+        f"BIC {mt['bic']:.1f}, CV rmse {_f(mt['cv_rmse'])}",
+        "",
+        "where it fails:",
+    ]
     out += [f"  {r.sentence()}" for r in d.where]
     out += ["", "candidate effects (a finding needs ΔBIC < -10 and the CV rmse down >= 2 %):"]
     for f in d.tested:
         mark = "*" if f.counts else " "
-        cv = f"{_f(f.cv_rmse_after)} ({-100 * f.cv_gain:+.1f} %)" if math.isfinite(
-            f.cv_rmse_after) else "—"
-        out.append(f"  {mark} {f.effect:14s} ΔBIC {f.delta_bic:10.1f}  rmse {_f(f.rmse_after)}  "
-                   f"CV rmse {cv}")
+        cv = (
+            f"{_f(f.cv_rmse_after)} ({-100 * f.cv_gain:+.1f} %)"
+            if math.isfinite(f.cv_rmse_after)
+            else "—"
+        )
+        out.append(
+            f"  {mark} {f.effect:14s} ΔBIC {f.delta_bic:10.1f}  rmse {_f(f.rmse_after)}  "
+            f"CV rmse {cv}"
+        )
         out.append(f"      {f.signature.text if f.signature else f.evidence}")
     for name, why in d.skipped:
         out.append(f"    {name:14s} not tested: {why}")
@@ -75,8 +88,11 @@ def format_diagnosis(d, next_command: str | None = None) -> str:
             out.append(f"      {next_command}")
     if d.applied is not None:
         a = d.applied.metrics
-        out += ["", f"applied {d.applied.model}:",
-                f"  rmse {_f(mt['rmse'])} -> {_f(a['rmse'])}, BIC {mt['bic']:.1f} -> {a['bic']:.1f}"]
+        out += [
+            "",
+            f"applied {d.applied.model}:",
+            f"  rmse {_f(mt['rmse'])} -> {_f(a['rmse'])}, BIC {mt['bic']:.1f} -> {a['bic']:.1f}",
+        ]
         for name, p in d.applied.params.items():
             se = f" ± {p.stderr:.3g}" if p.stderr is not None else ""
             unit = "" if p.unit == "-" else f" {p.unit}"
@@ -88,8 +104,10 @@ def format_step(s) -> str:
     """One line of :func:`aotfit.diagnose.explain` output."""
     if s.added is None:
         return f"{s.model}: rmse {_f(s.rmse)}, CV rmse {_f(s.cv_rmse)} (start)"
-    return (f"{s.model}: rmse {_f(s.rmse)}, CV rmse {_f(s.cv_rmse)}, ΔBIC {s.delta_bic:.1f} "
-            f"— added {s.added}: {s.evidence}")
+    return (
+        f"{s.model}: rmse {_f(s.rmse)}, CV rmse {_f(s.cv_rmse)}, ΔBIC {s.delta_bic:.1f} "
+        f"— added {s.added}: {s.evidence}"
+    )
 
 
 # ---------------------------------------------------------------------------- figures
@@ -138,7 +156,9 @@ def fig_time(data, fits):
     idx = _thin(data.n)
     ax.plot(t[idx], data.y[idx], ".", ms=1.5, color="0.5", label="measured")
     for i, (label, res) in enumerate(fits):
-        ax.plot(t[idx], (res.residuals + data.y)[idx], "-", lw=0.8, color=COLORS[i % 6], label=label)
+        ax.plot(
+            t[idx], (res.residuals + data.y)[idx], "-", lw=0.8, color=COLORS[i % 6], label=label
+        )
     ax.set_xlabel("elapsed time [s]")
     ax.set_ylabel(_ylabel(data))
     ax.legend(fontsize=7, loc="best")
@@ -197,23 +217,38 @@ def fig_stribeck(data, fits):
             if np.count_nonzero(m) < 5:
                 continue
             plateau = np.median(np.abs(v[m]))
-            s = m & (np.abs(np.abs(v) - plateau) < 0.05 * plateau) & (tsr > np.quantile(tsr[m], 0.2))
+            s = (
+                m
+                & (np.abs(np.abs(v) - plateau) < 0.05 * plateau)
+                & (tsr > np.quantile(tsr[m], 0.2))
+            )
             if np.count_nonzero(s) < 3:
                 s = m
             ratio = np.abs(y[s]) / np.where(normal[s] > 0, normal[s], 1.0)
             sp.append(plateau * 1e3)
             mu.append(ratio.mean())
             err.append(2 * ratio.std(ddof=1) / math.sqrt(len(ratio)))
-        ax.errorbar(sp, mu, yerr=err, fmt=marker, ms=4, color="k", mfc="none",
-                    label=f"measured, {'forward' if direction > 0 else 'backward'}")
+        ax.errorbar(
+            sp,
+            mu,
+            yerr=err,
+            fmt=marker,
+            ms=4,
+            color="k",
+            mfc="none",
+            label=f"measured, {'forward' if direction > 0 else 'backward'}",
+        )
     vmin = max(float(np.min(np.abs(v)[np.abs(v) > 0])) if np.any(v != 0) else 1e-5, 1e-6)
     grid = np.geomspace(max(vmin, 1e-3 * np.abs(v).max()), np.abs(v).max(), 200)
     n_ref = float(np.median(normal[normal > 0])) if np.any(normal > 0) else 1.0
     for i, (label, res) in enumerate(fits):
         model = parse_spec(res.model)
-        s = Series.from_segments([(np.full_like(grid, np.median(data.series.t)), grid,
-                                   np.full_like(grid, n_ref))], steady=True,
-                                 v_eps=data.series.v_eps, n_ref=data.series.n_ref)
+        s = Series.from_segments(
+            [(np.full_like(grid, np.median(data.series.t)), grid, np.full_like(grid, n_ref))],
+            steady=True,
+            v_eps=data.series.v_eps,
+            n_ref=data.series.n_ref,
+        )
         with np.errstate(all="ignore"):
             f = model.evaluate(res.values, s)
         ax.plot(grid * 1e3, np.abs(f) / n_ref, "-", color=COLORS[i % 6], label=label)
@@ -236,8 +271,14 @@ def fig_hysteresis(data, fits):
     sel = (tt >= tt.max() - 2.0 / f_hz) if f_hz > 0 else np.ones_like(tt, dtype=bool)
     ax.plot(x[sel] * 1e6, data.y[m][sel], ".", ms=2, color="0.5", label="measured")
     for i, (label, res) in enumerate(fits):
-        ax.plot(x[sel] * 1e6, (res.residuals + data.y)[m][sel], "-", lw=1.0,
-                color=COLORS[i % 6], label=label)
+        ax.plot(
+            x[sel] * 1e6,
+            (res.residuals + data.y)[m][sel],
+            "-",
+            lw=1.0,
+            color=COLORS[i % 6],
+            label=label,
+        )
     ax.set_xlabel("displacement [µm]")
     ax.set_ylabel(_ylabel(data))
     ax.set_title("force–displacement hysteresis (last two cycles)")
@@ -253,8 +294,14 @@ def fig_residuals(data, res, regions=()):
     t = _elapsed(data)
     idx = _thin(data.n)
     hot = _region_mask(data, regions[0]) if regions else None
-    for ax, (xv, xl) in zip(axs, ((data.series.v * 1e3, "velocity [mm/s]"),
-                                  (tsr, "time since reversal [s]"), (t, "elapsed time [s]"))):
+    for ax, (xv, xl) in zip(
+        axs,
+        (
+            (data.series.v * 1e3, "velocity [mm/s]"),
+            (tsr, "time since reversal [s]"),
+            (t, "elapsed time [s]"),
+        ),
+    ):
         ax.plot(xv[idx], e[idx], ".", ms=1.5, color="0.4")
         if hot is not None:
             h = idx[hot[idx]]
@@ -266,8 +313,10 @@ def fig_residuals(data, res, regions=()):
     axs[0].set_ylabel("measured − model")
     if hot is not None:
         axs[0].legend(fontsize=7, loc="upper left")
-    fig.suptitle(f"residuals of {res.model}" + (" (failing region in red)" if hot is not None
-                                                else ""), fontsize=10)
+    fig.suptitle(
+        f"residuals of {res.model}" + (" (failing region in red)" if hot is not None else ""),
+        fontsize=10,
+    )
     return fig
 
 
@@ -301,22 +350,34 @@ def figures(obj) -> list[tuple[str, str, Any]]:
 
     data = _data_of(obj)
     fits = _fits_of(obj)
-    out = [("time", "Measured vs model over time, with zooms on a reversal and one cycle",
-            fig_time(data, fits))]
+    out = [
+        (
+            "time",
+            "Measured vs model over time, with zooms on a reversal and one cycle",
+            fig_time(data, fits),
+        )
+    ]
     kinds = {lg.kind for lg in data.logs}
     if "tribometer" in kinds and not data.series.steady:
         out.append(("stribeck", "Stribeck curve", fig_stribeck(data, fits)))
     if "shaker" in kinds:
-        out.append(("hysteresis", "Force–displacement hysteresis loops",
-                    fig_hysteresis(data, fits)))
+        out.append(
+            ("hysteresis", "Force–displacement hysteresis loops", fig_hysteresis(data, fits))
+        )
     regions = obj.where if isinstance(obj, Diagnosis) else ()
-    out.append(("residuals", "Residuals of the first model", fig_residuals(data, fits[0][1],
-                                                                           regions)))
+    out.append(
+        ("residuals", "Residuals of the first model", fig_residuals(data, fits[0][1], regions))
+    )
     if isinstance(obj, Explanation):
         out.append(("steps", "rmse and CV rmse of every step", fig_steps(obj)))
         for i, d in enumerate(obj.diagnoses[1:], start=1):
-            out.append((f"residuals_step{i}", f"Residuals after step {i}",
-                        fig_residuals(data, d.base, d.where)))
+            out.append(
+                (
+                    f"residuals_step{i}",
+                    f"Residuals after step {i}",
+                    fig_residuals(data, d.base, d.where),
+                )
+            )
     return out
 
 
@@ -347,45 +408,80 @@ font-size:90%;text-align:right}th{background:#eee}td.l{text-align:left}img{max-w
 
 def _table(head, rows) -> str:
     h = "".join(f"<th>{html.escape(str(c))}</th>" for c in head)
-    body = "".join("<tr>" + "".join(
-        f"<td class='l'>{html.escape(str(c))}</td>" if j == 0 else
-        f"<td>{html.escape(str(c))}</td>" for j, c in enumerate(r)) + "</tr>" for r in rows)
+    body = "".join(
+        "<tr>"
+        + "".join(
+            f"<td class='l'>{html.escape(str(c))}</td>"
+            if j == 0
+            else f"<td>{html.escape(str(c))}</td>"
+            for j, c in enumerate(r)
+        )
+        + "</tr>"
+        for r in rows
+    )
     return f"<table><tr>{h}</tr>{body}</table>"
 
 
 def _params_html(res) -> str:
-    rows = [(n, f"{p.value:.5g}", "—" if p.stderr is None else f"{p.stderr:.3g}", p.unit)
-            for n, p in res.params.items()]
-    out = f"<h3>{html.escape(res.model)}</h3>" + _table(("parameter", "value", "stderr", "unit"),
-                                                        rows)
+    rows = [
+        (n, f"{p.value:.5g}", "—" if p.stderr is None else f"{p.stderr:.3g}", p.unit)
+        for n, p in res.params.items()
+    ]
+    out = f"<h3>{html.escape(res.model)}</h3>" + _table(
+        ("parameter", "value", "stderr", "unit"), rows
+    )
     out += "".join(f"<p class='warn'>⚠ {html.escape(w)}</p>" for w in res.warnings)
     return out
 
 
 def _comparison_html(cmp_) -> str:
-    rows = [(m.model, m.k, _f(m.metrics["rmse"]), _f(m.metrics["nrmse"], 3),
-             f"{m.metrics['aic']:.1f}", f"{m.metrics['bic']:.1f}",
-             f"{cmp_.delta_bic(m.model):.1f}", _f(m.metrics["cv_rmse"])) for m in cmp_.models]
-    return ("<h2>Comparison</h2>" + _table(("model", "k", "rmse", "nrmse", "AIC", "BIC", "ΔBIC",
-                                            "CV rmse"), rows)
-            + f"<p>best (lowest BIC): <b>{html.escape(cmp_.best)}</b></p>")
+    rows = [
+        (
+            m.model,
+            m.k,
+            _f(m.metrics["rmse"]),
+            _f(m.metrics["nrmse"], 3),
+            f"{m.metrics['aic']:.1f}",
+            f"{m.metrics['bic']:.1f}",
+            f"{cmp_.delta_bic(m.model):.1f}",
+            _f(m.metrics["cv_rmse"]),
+        )
+        for m in cmp_.models
+    ]
+    return (
+        "<h2>Comparison</h2>"
+        + _table(("model", "k", "rmse", "nrmse", "AIC", "BIC", "ΔBIC", "CV rmse"), rows)
+        + f"<p>best (lowest BIC): <b>{html.escape(cmp_.best)}</b></p>"
+    )
 
 
 def _diagnosis_html(d) -> str:
     cls = "ok" if d.adequate else "bad"
-    out = [f"<h2>Diagnosis of {html.escape(d.model)}</h2>",
-           f"<p>rmse {_f(d.metrics['rmse'])}, CV rmse {_f(d.metrics['cv_rmse'])}, "
-           f"BIC {d.metrics['bic']:.1f}. Verdict: <b class='{cls}'>{html.escape(d.verdict)}</b>"
-           + (f" — next model: <code>{html.escape(d.suggested_model)}</code>" if d.top else "")
-           + "</p>", "<h3>Where it fails</h3><ul>"]
+    out = [
+        f"<h2>Diagnosis of {html.escape(d.model)}</h2>",
+        f"<p>rmse {_f(d.metrics['rmse'])}, CV rmse {_f(d.metrics['cv_rmse'])}, "
+        f"BIC {d.metrics['bic']:.1f}. Verdict: <b class='{cls}'>{html.escape(d.verdict)}</b>"
+        + (f" — next model: <code>{html.escape(d.suggested_model)}</code>" if d.top else "")
+        + "</p>",
+        "<h3>Where it fails</h3><ul>",
+    ]
     out += [f"<li>{html.escape(r.sentence())}</li>" for r in d.where]
     out.append("</ul><h3>Candidate effects</h3>")
-    rows = [(("✔ " if f.counts else "") + f.effect, f"{f.delta_bic:.1f}", _f(f.rmse_after),
-             _f(f.cv_rmse_after), "—" if not math.isfinite(f.cv_gain) else f"{-100 * f.cv_gain:+.1f} %")
-            for f in d.tested]
+    rows = [
+        (
+            ("✔ " if f.counts else "") + f.effect,
+            f"{f.delta_bic:.1f}",
+            _f(f.rmse_after),
+            _f(f.cv_rmse_after),
+            "—" if not math.isfinite(f.cv_gain) else f"{-100 * f.cv_gain:+.1f} %",
+        )
+        for f in d.tested
+    ]
     out.append(_table(("effect", "ΔBIC", "rmse after", "CV rmse after", "CV change"), rows))
-    out.append("<p>A finding (✔) needs ΔBIC &lt; −10 and the cross-validated rmse down by "
-               "at least 2 %.</p><ul>")
+    out.append(
+        "<p>A finding (✔) needs ΔBIC &lt; −10 and the cross-validated rmse down by "
+        "at least 2 %.</p><ul>"
+    )
     out += [f"<li><b>{html.escape(f.effect)}</b>: {html.escape(f.evidence)}</li>" for f in d.tested]
     out += [f"<li>{html.escape(n)}: not tested — {html.escape(w)}</li>" for n, w in d.skipped]
     out.append("</ul>")
@@ -405,15 +501,29 @@ def render_html(obj, title: str | None = None) -> str:
         parts.append(_diagnosis_html(obj))
     elif isinstance(obj, Explanation):
         title = title or "aotfit explain"
-        rows = [(s.model, s.k, _f(s.rmse), _f(s.cv_rmse),
-                 "—" if s.delta_bic is None else f"{s.delta_bic:.1f}", s.added or "—")
-                for s in obj.steps]
-        parts.append("<h2>Steps</h2>" + _table(("model", "k", "rmse", "CV rmse", "ΔBIC", "added"),
-                                               rows))
-        parts += [f"<p><b>{html.escape(s.added)}</b>: {html.escape(s.evidence)}</p>"
-                  for s in obj.steps if s.added]
-        parts.append(f"<p>verdict: <b>{html.escape(obj.verdict)}</b> "
-                     f"(final model {html.escape(obj.final_model)})</p>")
+        rows = [
+            (
+                s.model,
+                s.k,
+                _f(s.rmse),
+                _f(s.cv_rmse),
+                "—" if s.delta_bic is None else f"{s.delta_bic:.1f}",
+                s.added or "—",
+            )
+            for s in obj.steps
+        ]
+        parts.append(
+            "<h2>Steps</h2>" + _table(("model", "k", "rmse", "CV rmse", "ΔBIC", "added"), rows)
+        )
+        parts += [
+            f"<p><b>{html.escape(s.added)}</b>: {html.escape(s.evidence)}</p>"
+            for s in obj.steps
+            if s.added
+        ]
+        parts.append(
+            f"<p>verdict: <b>{html.escape(obj.verdict)}</b> "
+            f"(final model {html.escape(obj.final_model)})</p>"
+        )
         parts += [_diagnosis_html(d) for d in obj.diagnoses]
     else:
         raise TypeError(f"no report for {type(obj).__name__}")
@@ -422,14 +532,18 @@ def render_html(obj, title: str | None = None) -> str:
     parts.insert(0, f"<p>logs: {logs}; target: {data.target}; mode: {data.mode}</p>")
     for stem, caption, fig in figures(obj):
         b64 = base64.b64encode(_png(fig)).decode("ascii")
-        parts.append(f"<figure><img id='fig-{stem}' alt='{html.escape(caption)}' "
-                     f"src='data:image/png;base64,{b64}'><figcaption>{html.escape(caption)}"
-                     f"</figcaption></figure>")
+        parts.append(
+            f"<figure><img id='fig-{stem}' alt='{html.escape(caption)}' "
+            f"src='data:image/png;base64,{b64}'><figcaption>{html.escape(caption)}"
+            f"</figcaption></figure>"
+        )
     parts.append("<h2>Parameters</h2>")
     parts += [_params_html(res) for _, res in _fits_of(obj)]
-    return (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>"
-            f"{html.escape(title)}</title><style>{_CSS}</style></head><body>"
-            f"<h1>{html.escape(title)}</h1>{''.join(parts)}</body></html>")
+    return (
+        f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>"
+        f"{html.escape(title)}</title><style>{_CSS}</style></head><body>"
+        f"<h1>{html.escape(title)}</h1>{''.join(parts)}</body></html>"
+    )
 
 
 def write_report(obj, path: str | Path, title: str | None = None) -> Path:

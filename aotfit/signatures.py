@@ -39,18 +39,20 @@ LIFT = 1.25
 class Region:
     """A region of the data and the part of the squared error it carries."""
 
-    region: str          # plain words, e.g. "the first 0.2 s after each reversal"
-    share: float         # fraction of the total squared error
-    rmse: float          # rmse of the samples in the region
-    fraction: float      # fraction of the samples
-    partition: str       # which breakdown: velocity, direction, reversal, phase, slip, time, load
+    region: str  # plain words, e.g. "the first 0.2 s after each reversal"
+    share: float  # fraction of the total squared error
+    rmse: float  # rmse of the samples in the region
+    fraction: float  # fraction of the samples
+    partition: str  # which breakdown: velocity, direction, reversal, phase, slip, time, load
 
     def to_dict(self) -> dict:
         return {"region": self.region, "share": self.share, "rmse": self.rmse}
 
     def sentence(self) -> str:
-        return (f"{100 * self.share:.0f} % of the squared error is in {self.region} "
-                f"({100 * self.fraction:.0f} % of the samples, rmse {self.rmse:.3g})")
+        return (
+            f"{100 * self.share:.0f} % of the squared error is in {self.region} "
+            f"({100 * self.fraction:.0f} % of the samples, rmse {self.rmse:.3g})"
+        )
 
 
 @dataclass(frozen=True)
@@ -82,7 +84,7 @@ class Features:
         self.normal = np.abs(s.normal)
         kinds = [lg.kind for lg in data.logs]
         self.shaker = all(k == "shaker" for k in kinds)
-        self.has_stages = (not self.shaker and np.unique(self.stage).size > 1)
+        self.has_stages = not self.shaker and np.unique(self.stage).size > 1
         self.phase = self._phase() if self.shaker else None
         # typical time between reversals (half a stroke pair or half a vibration cycle)
         rev = np.flatnonzero(self.tsr == 0)
@@ -143,42 +145,93 @@ def partitions(f: Features) -> list[tuple[str, list[tuple[str, np.ndarray]]]]:
     """The breakdowns of the samples into named regions (masks)."""
     out: list[tuple[str, list[tuple[str, np.ndarray]]]] = []
     if f.has_stages:
-        regs = [(f"velocity stage {st:g} ({_speed_text(sp)})", f.stage == st)
-                for st, sp in f.stage_speed().items()]
+        regs = [
+            (f"velocity stage {st:g} ({_speed_text(sp)})", f.stage == st)
+            for st, sp in f.stage_speed().items()
+        ]
     else:
         edges = np.unique(np.quantile(f.speed, np.linspace(0, 1, 6)))
         idx = np.clip(np.searchsorted(edges, f.speed, side="right") - 1, 0, len(edges) - 2)
-        regs = [(f"speeds {_speed_text(edges[i])}–{_speed_text(edges[i + 1])}", idx == i)
-                for i in range(len(edges) - 1)]
+        regs = [
+            (f"speeds {_speed_text(edges[i])}–{_speed_text(edges[i + 1])}", idx == i)
+            for i in range(len(edges) - 1)
+        ]
     out.append(("velocity", regs))
-    out.append(("direction", [("forward sliding (v > 0)", f.v > 0),
-                              ("backward sliding (v < 0)", f.v <= 0)]))
+    out.append(
+        (
+            "direction",
+            [("forward sliding (v > 0)", f.v > 0), ("backward sliding (v < 0)", f.v <= 0)],
+        )
+    )
     if not f.steady and f.n_reversals > 2:
         tau = 0.1 * f.half_period
-        out.append(("reversal", [
-            (f"the first {_time_text(tau)} after each reversal", f.tsr < tau),
-            (f"{_time_text(tau)}–{_time_text(3 * tau)} after each reversal",
-             (f.tsr >= tau) & (f.tsr < 3 * tau)),
-            (f"more than {_time_text(3 * tau)} after a reversal", f.tsr >= 3 * tau)]))
-        stroke = float(np.median(f.slip[f.tsr > 0.9 * f.half_period])) \
-            if np.any(f.tsr > 0.9 * f.half_period) else float(np.max(f.slip))
+        out.append(
+            (
+                "reversal",
+                [
+                    (f"the first {_time_text(tau)} after each reversal", f.tsr < tau),
+                    (
+                        f"{_time_text(tau)}–{_time_text(3 * tau)} after each reversal",
+                        (f.tsr >= tau) & (f.tsr < 3 * tau),
+                    ),
+                    (f"more than {_time_text(3 * tau)} after a reversal", f.tsr >= 3 * tau),
+                ],
+            )
+        )
+        stroke = (
+            float(np.median(f.slip[f.tsr > 0.9 * f.half_period]))
+            if np.any(f.tsr > 0.9 * f.half_period)
+            else float(np.max(f.slip))
+        )
         if stroke > 0:
-            out.append(("slip", [
-                (f"the first {_len_text(0.05 * stroke)} of slip after each reversal",
-                 f.slip < 0.05 * stroke),
-                (f"slip {_len_text(0.05 * stroke)}–{_len_text(0.25 * stroke)} after a reversal",
-                 (f.slip >= 0.05 * stroke) & (f.slip < 0.25 * stroke))]))
+            out.append(
+                (
+                    "slip",
+                    [
+                        (
+                            f"the first {_len_text(0.05 * stroke)} of slip after each reversal",
+                            f.slip < 0.05 * stroke,
+                        ),
+                        (
+                            f"slip {_len_text(0.05 * stroke)}–{_len_text(0.25 * stroke)}"
+                            " after a reversal",
+                            (f.slip >= 0.05 * stroke) & (f.slip < 0.25 * stroke),
+                        ),
+                    ],
+                )
+            )
     if f.phase is not None:
-        out.append(("phase", [(f"phase {a}–{a + 45}° of the vibration cycle",
-                               (f.phase >= a) & (f.phase < a + 45)) for a in range(0, 360, 45)]))
+        out.append(
+            (
+                "phase",
+                [
+                    (
+                        f"phase {a}–{a + 45}° of the vibration cycle",
+                        (f.phase >= a) & (f.phase < a + 45),
+                    )
+                    for a in range(0, 360, 45)
+                ],
+            )
+        )
     if not f.steady:
         edges = np.linspace(f.t.min(), f.t.max(), 6)
         idx = np.clip(np.searchsorted(edges, f.t, side="right") - 1, 0, 4)
-        out.append(("time", [(f"test time {edges[i]:.3g}–{edges[i + 1]:.3g} s", idx == i)
-                             for i in range(5)]))
+        out.append(
+            (
+                "time",
+                [(f"test time {edges[i]:.3g}–{edges[i + 1]:.3g} s", idx == i) for i in range(5)],
+            )
+        )
     if len(f.data.logs) > 1:
-        out.append(("log", [(f"log {Path(lg.path).name}", f.log_index == i)
-                            for i, lg in enumerate(f.data.logs)]))
+        out.append(
+            (
+                "log",
+                [
+                    (f"log {Path(lg.path).name}", f.log_index == i)
+                    for i, lg in enumerate(f.data.logs)
+                ],
+            )
+        )
     groups = f.load_groups()
     if np.unique(groups).size > 1:
         regs = []
@@ -189,8 +242,9 @@ def partitions(f: Features) -> list[tuple[str, list[tuple[str, np.ndarray]]]]:
     return out
 
 
-def where(data: FitData, residual: np.ndarray, *, features: Features | None = None,
-          max_regions: int = 8) -> list[Region]:
+def where(
+    data: FitData, residual: np.ndarray, *, features: Features | None = None, max_regions: int = 8
+) -> list[Region]:
     """Regions that carry clearly more than their share of the squared error, largest first.
 
     From every breakdown, the region with the highest ratio of error share to
@@ -258,12 +312,17 @@ def replicate_scatter(f: Features, residual: np.ndarray) -> Region | None:
     per_log = np.bincount(f.log_index, weights=odd) / np.bincount(f.log_index)
     level = float(np.mean(np.abs(f.data.y))) or 1.0
     spread = float(np.ptp(per_log))
-    return Region(f"friction-level differences between the logs (replicate scatter: the "
-                  f"logs' mean residual along the sliding direction spans {spread:.3g} "
-                  f"{f.unit}, {100 * spread / level:.1f} % of the mean friction; no term "
-                  "shared by the logs removes it, and with whole logs held out it weighs on "
-                  "the cross-validated rmse)",
-                  share, float(np.sqrt(np.mean(between**2))), 1.0, "logs")
+    return Region(
+        f"friction-level differences between the logs (replicate scatter: the "
+        f"logs' mean residual along the sliding direction spans {spread:.3g} "
+        f"{f.unit}, {100 * spread / level:.1f} % of the mean friction; no term "
+        "shared by the logs removes it, and with whole logs held out it weighs on "
+        "the cross-validated rmse)",
+        share,
+        float(np.sqrt(np.mean(between**2))),
+        1.0,
+        "logs",
+    )
 
 
 # ---------------------------------------------------------------------------- signatures
@@ -302,9 +361,11 @@ def sig_speed_falling(f, e, pred, level):
     r = _corr(np.log(sp), gm)
     lev = float(np.mean(np.abs(level))) or 1.0
     u = f.unit
-    text = (f"the friction the model misses falls with speed: {_q(gm[0], u)} "
-            f"({100 * gm[0] / lev:+.1f} % of the level) at {_speed_text(sp[0])}, "
-            f"{_q(gm[-1], u)} at {_speed_text(sp[-1])} (correlation with log speed {r:+.2f})")
+    text = (
+        f"the friction the model misses falls with speed: {_q(gm[0], u)} "
+        f"({100 * gm[0] / lev:+.1f} % of the level) at {_speed_text(sp[0])}, "
+        f"{_q(gm[-1], u)} at {_speed_text(sp[-1])} (correlation with log speed {r:+.2f})"
+    )
     return max(0.0, -r), text
 
 
@@ -323,11 +384,14 @@ def sig_viscous(f, e, pred, level):
     # speed above which the residual is positive and rising
     nonpos = np.flatnonzero(gm[np.argsort(sp)] <= 0)
     first = int(nonpos[-1]) + 1 if nonpos.size else 0
-    onset = (f" above {_speed_text(np.sort(sp)[first])}"
-             if slope > 0 and 0 < first < len(sp) - 1 else "")
+    onset = (
+        f" above {_speed_text(np.sort(sp)[first])}" if slope > 0 and 0 < first < len(sp) - 1 else ""
+    )
     u = f.unit
-    text = (f"the residual rises linearly with |v|{onset}: {slope * 1e-3:+.3g} {u} per mm/s "
-            f"(linear correlation {r:+.2f}), reaching {_q(gm[top], u)} at {_speed_text(sp[top])}")
+    text = (
+        f"the residual rises linearly with |v|{onset}: {slope * 1e-3:+.3g} {u} per mm/s "
+        f"(linear correlation {r:+.2f}), reaching {_q(gm[top], u)} at {_speed_text(sp[top])}"
+    )
     return max(0.0, r), text
 
 
@@ -350,9 +414,11 @@ def sig_asymmetry(f, e, pred, level):
     mean_lev = float(np.mean(lev)) or 1.0
     u = f.unit
     shift = 0.5 * (ef + ebk)
-    text = (f"the residual keeps its sign when the sliding direction reverses: {_q(ef, u)} "
-            f"forward, {_q(ebk, u)} backward, a direction-dependent level of "
-            f"{100 * shift / mean_lev:+.1f} % that scales with the level (r = {r:+.2f})")
+    text = (
+        f"the residual keeps its sign when the sliding direction reverses: {_q(ef, u)} "
+        f"forward, {_q(ebk, u)} backward, a direction-dependent level of "
+        f"{100 * shift / mean_lev:+.1f} % that scales with the level (r = {r:+.2f})"
+    )
     strength = min(1.0, abs(shift) / (np.std(e) or 1.0)) if same else 0.0
     return strength, text
 
@@ -365,8 +431,10 @@ def sig_offset(f, e, pred, level):
     shift = 0.5 * (ef + ebk)
     spread = float(np.std([np.mean(e[b]) for b in _bands(f) if np.any(b)]))
     u = f.unit
-    text = (f"a constant shift of the residual in both directions: {_q(ef, u)} forward, "
-            f"{_q(ebk, u)} backward (spread over speeds {spread:.3g} {u})").replace(" )", ")")
+    text = (
+        f"a constant shift of the residual in both directions: {_q(ef, u)} forward, "
+        f"{_q(ebk, u)} backward (spread over speeds {spread:.3g} {u})"
+    ).replace(" )", ")")
     strength = min(1.0, abs(shift) / (np.std(e) or 1.0)) if ef * ebk > 0 else 0.0
     return strength, text
 
@@ -406,28 +474,38 @@ def sig_drift(f, e, pred, level):
     agree = int(np.sum(np.sign(slopes) == np.sign(pooled)))
     where_ = "velocity stage" if f.has_stages else "tenth of the test"
     u = f.unit
-    text = (f"within each {where_} the residual {'rises' if pooled > 0 else 'falls'} with "
-            f"test time by {abs(pooled) * 60:.3g} {u} per minute (same sign in {agree} of "
-            f"{len(slopes)}; within-{where_.split()[-1]} correlation {r:+.2f})").replace(" per", " per")
+    text = (
+        f"within each {where_} the residual {'rises' if pooled > 0 else 'falls'} with "
+        f"test time by {abs(pooled) * 60:.3g} {u} per minute (same sign in {agree} of "
+        f"{len(slopes)}; within-{where_.split()[-1]} correlation {r:+.2f})"
+    ).replace(" per", " per")
     return abs(r) * agree / len(slopes), text
 
 
 def _window_share(f, e, mask, what):
-    r2 = e ** 2
+    r2 = e**2
     total = float(r2.sum()) or 1.0
     share = float(r2[mask].sum()) / total
     frac = float(np.count_nonzero(mask)) / len(e)
     lift = share / frac if frac > 0 else 0.0
-    return share, frac, lift, (f"{100 * share:.0f} % of the squared error is in {what} "
-                               f"({100 * frac:.0f} % of the samples)")
+    return (
+        share,
+        frac,
+        lift,
+        (
+            f"{100 * share:.0f} % of the squared error is in {what} "
+            f"({100 * frac:.0f} % of the samples)"
+        ),
+    )
 
 
 def sig_presliding(f, e, pred, level):
     if f.steady or f.n_reversals <= 2:
         return 0.0, "no reversals in the data"
     tau = 0.1 * f.half_period
-    share, frac, lift, text = _window_share(f, e, f.tsr < tau,
-                                            f"the first {_time_text(tau)} after each reversal")
+    share, frac, lift, text = _window_share(
+        f, e, f.tsr < tau, f"the first {_time_text(tau)} after each reversal"
+    )
     return min(1.0, max(0.0, (lift - 1.0) / 4.0)), text
 
 
@@ -442,11 +520,13 @@ def sig_transients(f, e, pred, level):
         dur = float(np.median([np.ptp(f.t[f.stage == st]) for st in np.unique(f.stage)]))
         tau = 0.1 * dur
         share, frac, lift, text = _window_share(
-            f, e, t0 < tau, f"the first {_time_text(tau)} after each velocity step")
+            f, e, t0 < tau, f"the first {_time_text(tau)} after each velocity step"
+        )
     else:
         tau = 0.2 * f.half_period
         share, frac, lift, text = _window_share(
-            f, e, f.tsr < tau, f"the first {_time_text(tau)} after each reversal")
+            f, e, f.tsr < tau, f"the first {_time_text(tau)} after each reversal"
+        )
     return min(1.0, max(0.0, (lift - 1.0) / 4.0)), text
 
 
@@ -465,12 +545,17 @@ def sig_load(f, e, pred, level):
     loads, rel = np.array(loads), np.array(rel)
     o = np.argsort(loads)
     loads, rel = loads[o], rel[o]
-    slope = float(np.polyfit(np.log(loads), np.log1p(np.clip(rel, -0.9, None)), 1)[0]) \
-        if loads.size >= 2 else 0.0
+    slope = (
+        float(np.polyfit(np.log(loads), np.log1p(np.clip(rel, -0.9, None)), 1)[0])
+        if loads.size >= 2
+        else 0.0
+    )
     r = _corr(np.log(loads), rel)
-    text = (f"the friction coefficient the model misses changes with the normal load: "
-            f"{100 * rel[0]:+.1f} % at {loads[0]:.3g} N, {100 * rel[-1]:+.1f} % at "
-            f"{loads[-1]:.3g} N (as if mu ∝ N^{slope:+.2f}; correlation {r:+.2f})")
+    text = (
+        f"the friction coefficient the model misses changes with the normal load: "
+        f"{100 * rel[0]:+.1f} % at {loads[0]:.3g} N, {100 * rel[-1]:+.1f} % at "
+        f"{loads[-1]:.3g} N (as if mu ∝ N^{slope:+.2f}; correlation {r:+.2f})"
+    )
     return abs(r), text
 
 
@@ -487,8 +572,14 @@ SIGNATURES: dict[str, Callable] = {
 }
 
 
-def signature(effect: str, data: FitData, residual: np.ndarray, prediction: np.ndarray, *,
-              features: Features | None = None) -> Signature:
+def signature(
+    effect: str,
+    data: FitData,
+    residual: np.ndarray,
+    prediction: np.ndarray,
+    *,
+    features: Features | None = None,
+) -> Signature:
     """The residual signature of ``effect`` in the base fit's ``residual`` (pred − y).
 
     Terms without a built-in signature (user terms) get a generic one from the
@@ -504,8 +595,9 @@ def signature(effect: str, data: FitData, residual: np.ndarray, prediction: np.n
     return Signature(effect, float(np.clip(strength, 0.0, 1.0)), text)
 
 
-def contribution_signature(effect: str, residual: np.ndarray, delta: np.ndarray,
-                           where_regions: list[Region] | None = None) -> Signature:
+def contribution_signature(
+    effect: str, residual: np.ndarray, delta: np.ndarray, where_regions: list[Region] | None = None
+) -> Signature:
     """Generic signature: how much of the base residual the term's contribution explains.
 
     ``delta`` is the change of the prediction when the term is added (refit
@@ -515,5 +607,6 @@ def contribution_signature(effect: str, residual: np.ndarray, delta: np.ndarray,
     d = np.asarray(delta, dtype=float)
     ss = float(np.dot(e, e)) or 1.0
     explained = 1.0 - float(np.dot(e - d, e - d)) / ss
-    text = f"the term's contribution accounts for {100 * max(explained, 0.0):.0f} % of the squared residual"
+    share = 100 * max(explained, 0.0)
+    text = f"the term's contribution accounts for {share:.0f} % of the squared residual"
     return Signature(effect, float(np.clip(explained, 0.0, 1.0)), text)

@@ -47,7 +47,9 @@ def format_fit(doc: dict) -> str:
         lines.append(f"logs ({len(logs)}):")
         for lg in logs:
             combo = "/".join(str(lg.get(k) or "?") for k in ("steel", "fluid", "rock"))
-            lines.append(f"  {lg.get('path')}  [{lg.get('kind')}, {combo}, {lg.get('n_rows', '?')} rows]")
+            lines.append(
+                f"  {lg.get('path')}  [{lg.get('kind')}, {combo}, {lg.get('n_rows', '?')} rows]"
+            )
     lines.append("parameters:")
     width = max((len(n) for n in doc["params"]), default=4)
     for name, p in doc["params"].items():
@@ -60,8 +62,15 @@ def format_fit(doc: dict) -> str:
     unit = "N" if doc.get("target", "force") == "force" else "-"
     lines.append(
         "metrics: rmse {} {}, nrmse {}, r2 {}, AIC {}, BIC {}, n {}".format(
-            _num(m.get("rmse")), unit, _num(m.get("nrmse")), _num(m.get("r2"), 6),
-            _num(m.get("aic"), 7), _num(m.get("bic"), 7), _num(m.get("n"))))
+            _num(m.get("rmse")),
+            unit,
+            _num(m.get("nrmse")),
+            _num(m.get("r2"), 6),
+            _num(m.get("aic"), 7),
+            _num(m.get("bic"), 7),
+            _num(m.get("n")),
+        )
+    )
     if doc.get("elapsed_s") is not None:
         lines.append(f"time: {doc['elapsed_s']:.2f} s, {doc.get('nfev', '?')} model evaluations")
     warns = doc.get("warnings") or []
@@ -79,6 +88,8 @@ def format_terms(terms: Iterable) -> str:
         out.append(f"    {t.summary}")
         for p in t.params:
             scale = ", log scale" if p.log else ""
-            out.append(f"    {p.name:<8} [{p.unit}]  default {p.default:g}, "
-                       f"bounds [{p.lower:g}, {p.upper:g}]{scale}  {p.doc}")
+            out.append(
+                f"    {p.name:<8} [{p.unit}]  default {p.default:g}, "
+                f"bounds [{p.lower:g}, {p.upper:g}]{scale}  {p.doc}"
+            )
     return "\n".join(out)

@@ -40,13 +40,23 @@ def _noisy(rng, clean, noise):
     return clean + rng.normal(0.0, scale, size=clean.shape) if noise > 0 else clean.copy()
 
 
-def tribometer(model: str, params: Mapping[str, float], *,
-               velocities_mm_s: Sequence[float] = DEFAULT_STAGES_MM_S,
-               stage_duration: float = 180.0, rate: float = 20.0, stroke: float = 5e-3,
-               normal_load: float | Sequence[float] = 40.0, reversal: float = 0.1,
-               noise: float = 0.005, normal_noise: float = 0.001, seed: int = 0,
-               meta: Mapping[str, object] | None = None,
-               include_position: bool = True, n_ref: float | None = None) -> Log:
+def tribometer(
+    model: str,
+    params: Mapping[str, float],
+    *,
+    velocities_mm_s: Sequence[float] = DEFAULT_STAGES_MM_S,
+    stage_duration: float = 180.0,
+    rate: float = 20.0,
+    stroke: float = 5e-3,
+    normal_load: float | Sequence[float] = 40.0,
+    reversal: float = 0.1,
+    noise: float = 0.005,
+    normal_noise: float = 0.001,
+    seed: int = 0,
+    meta: Mapping[str, object] | None = None,
+    include_position: bool = True,
+    n_ref: float | None = None,
+) -> Log:
     """A velocity-stepped reciprocating tribometer log.
 
     Parameters
@@ -93,11 +103,22 @@ def tribometer(model: str, params: Mapping[str, float], *,
     return Log.from_arrays("tribometer", columns, meta=md)
 
 
-def shaker(model: str, params: Mapping[str, float], *, frequency: float = 10.0,
-           amplitude: float = 2e-4, drive_velocity: float = 0.0, duration: float = 3.0,
-           rate: float = 2000.0, normal_load: float = 40.0, noise: float = 0.005,
-           normal_noise: float = 0.001, seed: int = 0,
-           meta: Mapping[str, object] | None = None, n_ref: float | None = None) -> Log:
+def shaker(
+    model: str,
+    params: Mapping[str, float],
+    *,
+    frequency: float = 10.0,
+    amplitude: float = 2e-4,
+    drive_velocity: float = 0.0,
+    duration: float = 3.0,
+    rate: float = 2000.0,
+    normal_load: float = 40.0,
+    noise: float = 0.005,
+    normal_noise: float = 0.001,
+    seed: int = 0,
+    meta: Mapping[str, object] | None = None,
+    n_ref: float | None = None,
+) -> Log:
     """A shaker-rig log: sinusoidal slip of amplitude A [m] at f [Hz] on a drive v_d [m/s].
 
     ``n_ref`` as for :func:`tribometer`.
@@ -116,17 +137,28 @@ def shaker(model: str, params: Mapping[str, float], *, frequency: float = 10.0,
         "normal_force": normal * (1 + normal_noise * rng.standard_normal(len(t))),
         "friction_force": _noisy(rng, force, noise),
     }
-    md = {"kind": "shaker", "normal_load": normal_load, "frequency": frequency,
-          "amplitude": amplitude, "drive_velocity": drive_velocity,
-          }
+    md = {
+        "kind": "shaker",
+        "normal_load": normal_load,
+        "frequency": frequency,
+        "amplitude": amplitude,
+        "drive_velocity": drive_velocity,
+    }
     md.update(meta or {})
     return Log.from_arrays("shaker", columns, meta=md)
 
 
-def curve(model: str, params: Mapping[str, float], *,
-          velocities_mm_s: Sequence[float] = DEFAULT_STAGES_MM_S, both_directions: bool = True,
-          noise: float = 0.005, n_per_stage: int = 100, seed: int = 0,
-          meta: Mapping[str, object] | None = None) -> Log:
+def curve(
+    model: str,
+    params: Mapping[str, float],
+    *,
+    velocities_mm_s: Sequence[float] = DEFAULT_STAGES_MM_S,
+    both_directions: bool = True,
+    noise: float = 0.005,
+    n_per_stage: int = 100,
+    seed: int = 0,
+    meta: Mapping[str, object] | None = None,
+) -> Log:
     """Per-stage steady friction coefficients mu(v) with a standard deviation column."""
     rng = np.random.default_rng(seed)
     v = np.asarray(velocities_mm_s, dtype=float) * 1e-3

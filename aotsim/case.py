@@ -123,8 +123,9 @@ class Friction:
     def mu(self) -> float:
         """Coulomb coefficient used by the hook-load model (``params["mu_c"]``)."""
         if "mu_c" not in self.params:
-            raise CaseError(f"model {self.model!r} has no mu_c for the hook load",
-                            key="friction.params")
+            raise CaseError(
+                f"model {self.model!r} has no mu_c for the hook load", key="friction.params"
+            )
         return float(self.params["mu_c"])
 
     def to_dict(self) -> dict[str, Any]:
@@ -132,10 +133,21 @@ class Friction:
         return {"model": self.model, "params": dict(self.params), "contact": self.contact}
 
 
-def _q(unit: str, default: Any = _REQ, minimum: float | None = None, positive: bool = False,
-       maximum: float | None = None) -> dict[str, Any]:
-    return {"kind": "q", "unit": unit, "default": default, "min": minimum,
-            "positive": positive, "max": maximum}
+def _q(
+    unit: str,
+    default: Any = _REQ,
+    minimum: float | None = None,
+    positive: bool = False,
+    maximum: float | None = None,
+) -> dict[str, Any]:
+    return {
+        "kind": "q",
+        "unit": unit,
+        "default": default,
+        "min": minimum,
+        "positive": positive,
+        "max": maximum,
+    }
 
 
 def _s(default: Any = _REQ, choices: tuple[str, ...] = ()) -> dict[str, Any]:
@@ -143,56 +155,95 @@ def _s(default: Any = _REQ, choices: tuple[str, ...] = ()) -> dict[str, Any]:
 
 
 _WELL = {
-    "survey": _s(None), "hole_diameter": _q("m", DEFAULT_HOLE_DIAMETER, positive=True),
-    "kickoff_depth": _q("m", None, positive=True), "build_rate": _q("rad/m", None, positive=True,
-                                                                     maximum=0.1),
+    "survey": _s(None),
+    "hole_diameter": _q("m", DEFAULT_HOLE_DIAMETER, positive=True),
+    "kickoff_depth": _q("m", None, positive=True),
+    "build_rate": _q("rad/m", None, positive=True, maximum=0.1),
     "target_inclination": _q("rad", None, positive=True, maximum=math.pi),
-    "total_depth": _q("m", None, positive=True), "azimuth": _q("rad", 0.0),
+    "total_depth": _q("m", None, positive=True),
+    "azimuth": _q("rad", 0.0),
     "second_kickoff_depth": _q("m", None, positive=True),
     "second_build_rate": _q("rad/m", None, maximum=0.1),
     "second_target_inclination": _q("rad", None, minimum=0.0, maximum=math.pi),
 }
-_SECTION_KEYS = ("kickoff_depth", "build_rate", "target_inclination", "total_depth", "azimuth",
-                 "second_kickoff_depth", "second_build_rate", "second_target_inclination")
+_SECTION_KEYS = (
+    "kickoff_depth",
+    "build_rate",
+    "target_inclination",
+    "total_depth",
+    "azimuth",
+    "second_kickoff_depth",
+    "second_build_rate",
+    "second_target_inclination",
+)
 _STRING_SECTION = {
-    "name": _s(""), "length": _q("m", None, positive=True), "od": _q("m", positive=True),
-    "id": _q("m", minimum=0.0), "linear_mass": _q("kg/m", None, positive=True),
+    "name": _s(""),
+    "length": _q("m", None, positive=True),
+    "od": _q("m", positive=True),
+    "id": _q("m", minimum=0.0),
+    "linear_mass": _q("kg/m", None, positive=True),
     "density": _q("kg/m**3", None, positive=True),
-    "youngs_modulus": _q("Pa", 207e9, positive=True), "poisson_ratio": _q("", 0.3),
+    "youngs_modulus": _q("Pa", 207e9, positive=True),
+    "poisson_ratio": _q("", 0.3),
 }
 _TABLES: dict[str, dict[str, dict[str, Any]]] = {
-    "fluid": {"density": _q("kg/m**3", minimum=0.0), "viscosity": _q("Pa*s", None, minimum=0.0),
-              "shear_coefficient": _q("Pa*s/m", None, minimum=0.0),
-              "flow_velocity": _q("m/s", 0.0)},
-    "operation": {"mode": _s("drilling", MODES), "rop": _q("m/s", minimum=0.0),
-                  "wob": _q("N", minimum=0.0)},
-    "oscillator": {"distance_from_bit": _q("m", minimum=0.0), "stiffness": _q("N/m", positive=True),
-                   "force_amplitude": _q("N", minimum=0.0), "frequency": _q("Hz", positive=True)},
-    "numerics": {"ds": _q("m", 1.0, positive=True), "dt": _q("s", None, positive=True),
-                 "cfl_safety": _q("", 0.9, positive=True, maximum=1.0),
-                 "settle_time": _q("s", 5.0, minimum=0.0),
-                 "averaging_cycles": {"kind": "i", "default": 10},
-                 "simulate_time": _q("s", None, positive=True),
-                 "steady_tol": _q("", 0.01, positive=True),
-                 "max_settle_time": _q("s", 200.0, positive=True)},
-    "friction": {"model": _s("coulomb"), "contact": _s("soft_string", CONTACT_MODELS),
-                 "params": {"kind": "t", "default": None}},
+    "fluid": {
+        "density": _q("kg/m**3", minimum=0.0),
+        "viscosity": _q("Pa*s", None, minimum=0.0),
+        "shear_coefficient": _q("Pa*s/m", None, minimum=0.0),
+        "flow_velocity": _q("m/s", 0.0),
+    },
+    "operation": {
+        "mode": _s("drilling", MODES),
+        "rop": _q("m/s", minimum=0.0),
+        "wob": _q("N", minimum=0.0),
+    },
+    "oscillator": {
+        "distance_from_bit": _q("m", minimum=0.0),
+        "stiffness": _q("N/m", positive=True),
+        "force_amplitude": _q("N", minimum=0.0),
+        "frequency": _q("Hz", positive=True),
+    },
+    "numerics": {
+        "ds": _q("m", 1.0, positive=True),
+        "dt": _q("s", None, positive=True),
+        "cfl_safety": _q("", 0.9, positive=True, maximum=1.0),
+        "settle_time": _q("s", 5.0, minimum=0.0),
+        "averaging_cycles": {"kind": "i", "default": 10},
+        "simulate_time": _q("s", None, positive=True),
+        "steady_tol": _q("", 0.01, positive=True),
+        "max_settle_time": _q("s", 200.0, positive=True),
+    },
+    "friction": {
+        "model": _s("coulomb"),
+        "contact": _s("soft_string", CONTACT_MODELS),
+        "params": {"kind": "t", "default": None},
+    },
 }
-_TOP = ("name", "well", "string", "fluid", "operation", "oscillator", "numerics", "friction",
-        "fluids")
+_TOP = (
+    "name",
+    "well",
+    "string",
+    "fluid",
+    "operation",
+    "oscillator",
+    "numerics",
+    "friction",
+    "fluids",
+)
 _OPTIONAL_TABLES = ("numerics", "friction", "fluids")
 
 
 def _check_keys(table: Any, allowed: Any, where: str, file: Path | None) -> dict[str, Any]:
     if not isinstance(table, Mapping):
-        raise CaseError(f"expected a table, got {type(table).__name__}", key=where or None,
-                        file=file)
+        raise CaseError(
+            f"expected a table, got {type(table).__name__}", key=where or None, file=file
+        )
     for k in table:
         if k not in allowed:
             hint = difflib.get_close_matches(str(k), list(allowed), n=1, cutoff=0.6)
             tip = f"; did you mean {hint[0]!r}?" if hint else f"; allowed: {', '.join(allowed)}"
-            raise CaseError(f"unknown key{tip}", key=f"{where}.{k}" if where else str(k),
-                            file=file)
+            raise CaseError(f"unknown key{tip}", key=f"{where}.{k}" if where else str(k), file=file)
     return dict(table)
 
 
@@ -206,8 +257,9 @@ def _value(spec: dict[str, Any], raw: Any, key: str, file: Path | None) -> Any:
         if not isinstance(raw, str):
             raise CaseError(f"expected a string, got {raw!r}", key=key, file=file)
         if spec["choices"] and raw not in spec["choices"]:
-            raise CaseError(f"expected one of {', '.join(spec['choices'])}, got {raw!r}",
-                            key=key, file=file)
+            raise CaseError(
+                f"expected one of {', '.join(spec['choices'])}, got {raw!r}", key=key, file=file
+            )
         return raw
     if kind == "i":
         if isinstance(raw, bool) or not isinstance(raw, (int, float)) or raw != int(raw) or raw < 1:
@@ -215,20 +267,28 @@ def _value(spec: dict[str, Any], raw: Any, key: str, file: Path | None) -> Any:
         return int(raw)
     if kind == "t":
         table = _check_keys(raw, raw, key, file)
-        return {str(k): parse_quantity(v, "", key=f"{key}.{k}", file=file)
-                if not isinstance(v, str) else _base_si(v, f"{key}.{k}", file)
-                for k, v in table.items()}
+        return {
+            str(k): parse_quantity(v, "", key=f"{key}.{k}", file=file)
+            if not isinstance(v, str)
+            else _base_si(v, f"{key}.{k}", file)
+            for k, v in table.items()
+        }
     out = parse_quantity(raw, spec["unit"], key=key, file=file)
     if spec["positive"] and not out > 0:
         raise CaseError(f"must be > 0, got {raw!r}", key=key, file=file)
     if spec["min"] is not None and out < spec["min"]:
-        raise CaseError(f"must be >= {spec['min']:g} {spec['unit']}, got {raw!r}", key=key,
-                        file=file)
+        raise CaseError(
+            f"must be >= {spec['min']:g} {spec['unit']}, got {raw!r}", key=key, file=file
+        )
     if spec["max"] is not None and out > spec["max"]:
-        hint = " (bare numbers are SI: write e.g. \"90 deg\" or \"5 deg/(30 m)\")" \
-            if "rad" in spec["unit"] else ""
-        raise CaseError(f"must be <= {spec['max']:g} {spec['unit']}, got {raw!r}{hint}",
-                        key=key, file=file)
+        hint = (
+            ' (bare numbers are SI: write e.g. "90 deg" or "5 deg/(30 m)")'
+            if "rad" in spec["unit"]
+            else ""
+        )
+        raise CaseError(
+            f"must be <= {spec['max']:g} {spec['unit']}, got {raw!r}{hint}", key=key, file=file
+        )
     return out
 
 
@@ -241,8 +301,9 @@ def _base_si(text: str, key: str, file: Path | None) -> float:
         raise CaseError(f"cannot parse {text!r} as a quantity", key=key, file=file) from None
 
 
-def _table(raw: Any, schema: dict[str, dict[str, Any]], where: str,
-           file: Path | None) -> dict[str, Any]:
+def _table(
+    raw: Any, schema: dict[str, dict[str, Any]], where: str, file: Path | None
+) -> dict[str, Any]:
     given = _check_keys(raw, schema, where, file)
     return {k: _value(spec, given.get(k), f"{where}.{k}", file) for k, spec in schema.items()}
 
@@ -253,8 +314,11 @@ def _build_well(raw: Any, file: Path | None, base: Path) -> tuple[dict[str, Any]
     sections = given & set(_SECTION_KEYS)
     if w["survey"] is not None:
         if sections:
-            raise CaseError("give either survey or the section keys, not both",
-                            key=f"well.{sorted(sections)[0]}", file=file)
+            raise CaseError(
+                "give either survey or the section keys, not both",
+                key=f"well.{sorted(sections)[0]}",
+                file=file,
+            )
         survey = Path(w["survey"])
         path = survey if survey.is_absolute() else base / survey
         well = Well.from_survey_csv(path, hole_diameter=w["hole_diameter"])
@@ -262,8 +326,9 @@ def _build_well(raw: Any, file: Path | None, base: Path) -> tuple[dict[str, Any]
         return keep, well
     for k in ("kickoff_depth", "build_rate", "target_inclination", "total_depth"):
         if w[k] is None:
-            raise CaseError("required key missing (or give survey = \"file.csv\")",
-                            key=f"well.{k}", file=file)
+            raise CaseError(
+                'required key missing (or give survey = "file.csv")', key=f"well.{k}", file=file
+            )
     keep = {k: v for k, v in w.items() if k != "survey" and v is not None}
     try:
         well = Well.from_sections(**keep)
@@ -276,8 +341,11 @@ def _build_string(raw: Any, total_depth: float, file: Path | None) -> tuple[list
     table = _check_keys(raw, ("sections",), "string", file)
     rows = table.get("sections")
     if not isinstance(rows, list) or not rows:
-        raise CaseError("required: [[string.sections]] tables, from the bit up",
-                        key="string.sections", file=file)
+        raise CaseError(
+            "required: [[string.sections]] tables, from the bit up",
+            key="string.sections",
+            file=file,
+        )
     keep, sections = [], []
     for i, row in enumerate(rows):
         where = f"string.sections[{i}]"
@@ -285,14 +353,25 @@ def _build_string(raw: Any, total_depth: float, file: Path | None) -> tuple[list
         top = i == len(rows) - 1
         if d["length"] is None:
             if not top:
-                raise CaseError("required key missing (only the top section may omit it)",
-                                key=f"{where}.length", file=file)
+                raise CaseError(
+                    "required key missing (only the top section may omit it)",
+                    key=f"{where}.length",
+                    file=file,
+                )
             d["length"] = total_depth - sum(s.length for s in sections)
             if d["length"] <= 0:
-                raise CaseError("sections below the top are longer than the well",
-                                key="string.sections", file=file)
-        keep.append({k: v for k, v in d.items() if v is not None
-                     and not (top and k == "length" and "length" not in row)})
+                raise CaseError(
+                    "sections below the top are longer than the well",
+                    key="string.sections",
+                    file=file,
+                )
+        keep.append(
+            {
+                k: v
+                for k, v in d.items()
+                if v is not None and not (top and k == "length" and "length" not in row)
+            }
+        )
         try:
             if d["linear_mass"] is None:
                 if d["density"] is None:
@@ -309,8 +388,12 @@ def _build_string(raw: Any, total_depth: float, file: Path | None) -> tuple[list
             raise CaseError(str(exc), key=where, file=file) from None
     string = DrillString(tuple(sections))
     if string.bottom_length >= total_depth:
-        raise CaseError(f"sections below the top ({string.bottom_length:g} m) do not fit in "
-                        f"the well ({total_depth:g} m)", key="string.sections", file=file)
+        raise CaseError(
+            f"sections below the top ({string.bottom_length:g} m) do not fit in "
+            f"the well ({total_depth:g} m)",
+            key="string.sections",
+            file=file,
+        )
     return keep, string.fitted(total_depth)
 
 
@@ -337,8 +420,13 @@ def build_case(raw: Mapping[str, Any], path: str | Path | None = None) -> Case:
     string_in, string = _build_string(top["string"], well.total_depth, file)
     inputs: dict[str, Any] = {"name": name, "well": well_in, "string": {"sections": string_in}}
     objs: dict[str, Any] = {}
-    for t, cls in (("fluid", Fluid), ("operation", Operation), ("oscillator", Oscillator),
-                   ("numerics", Numerics), ("friction", Friction)):
+    for t, cls in (
+        ("fluid", Fluid),
+        ("operation", Operation),
+        ("oscillator", Oscillator),
+        ("numerics", Numerics),
+        ("friction", Friction),
+    ):
         d = _table(top.get(t, {}), _TABLES[t], t, file)
         if t == "friction" and d["params"] is None:
             d["params"] = {"mu_c": 0.25}
@@ -349,11 +437,13 @@ def build_case(raw: Mapping[str, Any], path: str | Path | None = None) -> Case:
         inputs[t] = {k: v for k, v in d.items() if v is not None}
     inputs["fluids"] = _build_fluids(top.get("fluids", {}), inputs["fluid"], file)
     if max(s.od for s in string.sections) >= well.hole_diameter:
-        raise CaseError("a string OD reaches the hole diameter", key="well.hole_diameter",
-                        file=file)
+        raise CaseError(
+            "a string OD reaches the hole diameter", key="well.hole_diameter", file=file
+        )
     if objs["oscillator"].distance_from_bit >= well.total_depth:
-        raise CaseError("tool would be above the hook", key="oscillator.distance_from_bit",
-                        file=file)
+        raise CaseError(
+            "tool would be above the hook", key="oscillator.distance_from_bit", file=file
+        )
     return Case(name=name, path=file, well=well, string=string, inputs=inputs, **objs)
 
 
@@ -369,8 +459,10 @@ def _build_fluids(raw: Any, base: dict[str, Any], file: Path | None) -> dict[str
     for name, table in raw.items():
         where = f"fluids.{name}"
         given = _check_keys(table, _TABLES["fluid"], where, file)
-        d = {k: _value(spec, given.get(k), f"{where}.{k}", file) if k in given else None
-             for k, spec in _TABLES["fluid"].items()}
+        d = {
+            k: _value(spec, given.get(k), f"{where}.{k}", file) if k in given else None
+            for k, spec in _TABLES["fluid"].items()
+        }
         d = {k: v for k, v in d.items() if v is not None}
         merged = {**base, **d}
         if "viscosity" in d and "shear_coefficient" not in d:
@@ -386,7 +478,7 @@ def _build_fluids(raw: Any, base: dict[str, Any], file: Path | None) -> dict[str
 
 
 def load_case(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Case:
-    """Read a TOML case file, optionally applying dotted ``overrides`` (see :meth:`Case.replace`)."""
+    """Read a TOML case file, optionally with dotted ``overrides`` (see :meth:`Case.replace`)."""
     file = Path(path)
     try:
         with open(file, "rb") as fh:
@@ -498,8 +590,10 @@ class Case:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain nested dict of every part (SI units)."""
-        out: dict[str, Any] = {"name": self.name,
-                               "path": None if self.path is None else str(self.path)}
+        out: dict[str, Any] = {
+            "name": self.name,
+            "path": None if self.path is None else str(self.path),
+        }
         for k in ("well", "string", "fluid", "operation", "oscillator", "numerics", "friction"):
             out[k] = getattr(self, k).to_dict()
         return out

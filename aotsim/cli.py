@@ -27,8 +27,13 @@ class _Group(click.Group):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         try:
-            rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
-                              standalone_mode=False, **extra)
+            rv = super().main(
+                args=args,
+                prog_name=prog_name,
+                complete_var=complete_var,
+                standalone_mode=False,
+                **extra,
+            )
         except click.exceptions.Exit as exc:
             sys.exit(exc.exit_code)
         except click.exceptions.Abort:
@@ -49,8 +54,10 @@ def _is_input_error(exc: Exception) -> bool:
     from aotsim.errors import CaseError, SimulationError, UnstableStepError
 
     names = {c.__name__ for c in type(exc).__mro__}
-    return isinstance(exc, (CaseError, UnstableStepError, SimulationError, OSError,
-                            ValueError)) or "DatabaseError" in names
+    return (
+        isinstance(exc, (CaseError, UnstableStepError, SimulationError, OSError, ValueError))
+        or "DatabaseError" in names
+    )
 
 
 def _fail(msg: str) -> None:
@@ -93,12 +100,24 @@ def _load_params(params: str | None, db: str | None, combo: str | None):
 @click.option("--params", type=click.Path(dir_okay=False), help="Parameter-set JSON file.")
 @click.option("--db", type=click.Path(dir_okay=False), help="aotfit database file.")
 @click.option("--combo", help="Combination STEEL/FLUID/ROCK to take from --params/--db.")
-@click.option("--mode", type=click.Choice(["displacement", "force"]), default="displacement",
-              show_default=True, help="displacement: hook at ROP; force: hook load held.")
+@click.option(
+    "--mode",
+    type=click.Choice(["displacement", "force"]),
+    default="displacement",
+    show_default=True,
+    help="displacement: hook at ROP; force: hook load held.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plots", type=click.Path(file_okay=False), help="Write PNG plots here.")
-def run(case: str, params: str | None, db: str | None, combo: str | None, mode: str,
-        as_json: bool, plots: str | None) -> None:
+def run(
+    case: str,
+    params: str | None,
+    db: str | None,
+    combo: str | None,
+    mode: str,
+    as_json: bool,
+    plots: str | None,
+) -> None:
     """Simulate CASE with the oscillator on and report ΔWOB."""
     from aotsim.case import load_case
     from aotsim.solver import SolverOptions, problem_from_case, simulate
@@ -132,25 +151,39 @@ def run(case: str, params: str | None, db: str | None, combo: str | None, mode: 
     if as_json:
         click.echo(json.dumps(out))
         return
-    click.echo(f"case {c.name}: {out['nodes']} nodes, {out['steps']} steps of "
-               f"{out['dt_s']:.4g} s ({out['simulated_s']:.3g} s simulated in "
-               f"{out['elapsed_s']:.2f} s, {1e9 / out['node_updates_per_s']:.2f} ns/node-update)")
+    click.echo(
+        f"case {c.name}: {out['nodes']} nodes, {out['steps']} steps of "
+        f"{out['dt_s']:.4g} s ({out['simulated_s']:.3g} s simulated in "
+        f"{out['elapsed_s']:.2f} s, {1e9 / out['node_updates_per_s']:.2f} ns/node-update)"
+    )
     click.echo(f"friction {out['friction_model']} from {out['params_source']}, mode {mode}")
-    click.echo(f"ΔWOB = {out['delta_wob_N'] / 1e3:.2f} kN over a vibration length of "
-               f"{out['vibration_length_m']:.0f} m")
-    click.echo(f"hook load {out['hookload_pre_N'] / 1e3:.1f} → {out['hookload_avg_N'] / 1e3:.1f} kN, "
-               f"WOB {out['wob_N'] / 1e3:.1f} kN, wall friction {out['friction_pre_N'] / 1e3:.1f}"
-               f" → {out['friction_avg_N'] / 1e3:.1f} kN")
+    click.echo(
+        f"ΔWOB = {out['delta_wob_N'] / 1e3:.2f} kN over a vibration length of "
+        f"{out['vibration_length_m']:.0f} m"
+    )
+    click.echo(
+        f"hook load {out['hookload_pre_N'] / 1e3:.1f} → {out['hookload_avg_N'] / 1e3:.1f} kN, "
+        f"WOB {out['wob_N'] / 1e3:.1f} kN, wall friction {out['friction_pre_N'] / 1e3:.1f}"
+        f" → {out['friction_avg_N'] / 1e3:.1f} kN"
+    )
     if out.get("delta_wob_simulated_N") is not None:
         click.echo(f"simulated WOB increase {out['delta_wob_simulated_N'] / 1e3:.2f} kN")
 
 
 @main.command()
 @click.argument("case", type=click.Path(dir_okay=False))
-@click.option("--measured", type=click.Path(dir_okay=False),
-              help="CSV with 'depth [m], hookload [kN]' to compare against.")
-@click.option("--points", type=click.IntRange(2, 10000), default=20, show_default=True,
-              help="Bit depths from TD/points to TD.")
+@click.option(
+    "--measured",
+    type=click.Path(dir_okay=False),
+    help="CSV with 'depth [m], hookload [kN]' to compare against.",
+)
+@click.option(
+    "--points",
+    type=click.IntRange(2, 10000),
+    default=20,
+    show_default=True,
+    help="Bit depths from TD/points to TD.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def hookload(case: str, measured: str | None, points: int, as_json: bool) -> None:
     """Static soft-string hook load against depth (trip in, trip out, drilling)."""
@@ -163,18 +196,25 @@ def hookload(case: str, measured: str | None, points: int, as_json: bool) -> Non
     td = c.well.total_depth
     depths = np.linspace(td / points, td, points)
     table = hookload_vs_depth(c, depths)
-    out: dict[str, Any] = {"case": c.name, "mu": c.friction.mu, "contact": c.friction.contact,
-                           "depth_m": table["depth"].tolist()}
+    out: dict[str, Any] = {
+        "case": c.name,
+        "mu": c.friction.mu,
+        "contact": c.friction.contact,
+        "depth_m": table["depth"].tolist(),
+    }
     for m in ("trip_in", "trip_out", "drilling"):
         out[f"{m}_N"] = table[m].tolist()
     cmp = None
     if measured:
         cmp = compare_measured(c, measured)
-        out["measured"] = {"depth_m": list(map(float, cmp["depth"])),
-                           "measured_N": list(map(float, cmp["measured"])),
-                           "model_N": list(map(float, cmp["model"])),
-                           "max_abs_error_pct": cmp["max_abs_error_pct"],
-                           "mean_abs_error_pct": cmp["mean_abs_error_pct"], "n": cmp["n"]}
+        out["measured"] = {
+            "depth_m": list(map(float, cmp["depth"])),
+            "measured_N": list(map(float, cmp["measured"])),
+            "model_N": list(map(float, cmp["model"])),
+            "max_abs_error_pct": cmp["max_abs_error_pct"],
+            "mean_abs_error_pct": cmp["mean_abs_error_pct"],
+            "n": cmp["n"],
+        }
     else:
         out["measured"] = None
     out = jsonable(out)
@@ -182,15 +222,20 @@ def hookload(case: str, measured: str | None, points: int, as_json: bool) -> Non
         click.echo(json.dumps(out))
         return
     click.echo(f"case {c.name}: mu = {out['mu']:g}, contact {out['contact']}")
-    click.echo(f"{'depth [m]':>10} {'trip in [kN]':>13} {'trip out [kN]':>14} "
-               f"{'drilling [kN]':>14}")
+    click.echo(
+        f"{'depth [m]':>10} {'trip in [kN]':>13} {'trip out [kN]':>14} {'drilling [kN]':>14}"
+    )
     for k, d in enumerate(out["depth_m"]):
-        click.echo(f"{d:10.1f} {out['trip_in_N'][k] / 1e3:13.1f} "
-                   f"{out['trip_out_N'][k] / 1e3:14.1f} {out['drilling_N'][k] / 1e3:14.1f}")
+        click.echo(
+            f"{d:10.1f} {out['trip_in_N'][k] / 1e3:13.1f} "
+            f"{out['trip_out_N'][k] / 1e3:14.1f} {out['drilling_N'][k] / 1e3:14.1f}"
+        )
     if cmp is not None:
         mm = out["measured"]
-        click.echo(f"measured: {mm['n']} points, max error {mm['max_abs_error_pct']:.2f} %, "
-                   f"mean error {mm['mean_abs_error_pct']:.2f} %")
+        click.echo(
+            f"measured: {mm['n']} points, max error {mm['max_abs_error_pct']:.2f} %, "
+            f"mean error {mm['mean_abs_error_pct']:.2f} %"
+        )
 
 
 def _add_field_commands() -> None:

@@ -50,10 +50,13 @@ def _as_set(fit: dict) -> dict:
 
 
 def _html_page(title: str, body: str) -> str:
-    return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + title +
-            "</title><style>body{font-family:sans-serif;margin:2em;max-width:70em}"
-            "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;"
-            "text-align:right}th{background:#eee}</style></head><body>" + body + "</body></html>")
+    return (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>"
+        + title
+        + "</title><style>body{font-family:sans-serif;margin:2em;max-width:70em}"
+        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;"
+        "text-align:right}th{background:#eee}</style></head><body>" + body + "</body></html>"
+    )
 
 
 def _png_tag(path: Path) -> str:
@@ -74,35 +77,51 @@ def write_wob_report(table, path: str | Path) -> Path:
         png = Path(tmp) / "wob.png"
         plot_wob_table(table, png)
         img = _png_tag(png)
-    head = ("<tr><th>combination</th><th>model</th><th>fit</th><th>ΔWOB [kN]</th>"
-            "<th>90 % interval [kN]</th><th>vibration length [m]</th>"
-            "<th>friction before [kN]</th><th>after [kN]</th><th>hook load [kN]</th></tr>")
+    head = (
+        "<tr><th>combination</th><th>model</th><th>fit</th><th>ΔWOB [kN]</th>"
+        "<th>90 % interval [kN]</th><th>vibration length [m]</th>"
+        "<th>friction before [kN]</th><th>after [kN]</th><th>hook load [kN]</th></tr>"
+    )
     rows = []
     for r in table.rows:
-        iv = (f"{r.delta_wob_lo_N / 1e3:.2f} – {r.delta_wob_hi_N / 1e3:.2f}"
-              if r.delta_wob_lo_N is not None else "–")
-        rows.append(f"<tr><td>{r.combo}</td><td>{r.model}</td><td>{r.fit_id}</td>"
-                    f"<td>{r.delta_wob_N / 1e3:.2f}</td><td>{iv}</td>"
-                    f"<td>{r.vibration_length_m:.0f}</td><td>{r.friction_pre_N / 1e3:.1f}</td>"
-                    f"<td>{r.friction_avg_N / 1e3:.1f}</td><td>{r.hookload_avg_N / 1e3:.1f}</td></tr>")
+        iv = (
+            f"{r.delta_wob_lo_N / 1e3:.2f} – {r.delta_wob_hi_N / 1e3:.2f}"
+            if r.delta_wob_lo_N is not None
+            else "–"
+        )
+        rows.append(
+            f"<tr><td>{r.combo}</td><td>{r.model}</td><td>{r.fit_id}</td>"
+            f"<td>{r.delta_wob_N / 1e3:.2f}</td><td>{iv}</td>"
+            f"<td>{r.vibration_length_m:.0f}</td><td>{r.friction_pre_N / 1e3:.1f}</td>"
+            f"<td>{r.friction_avg_N / 1e3:.1f}</td><td>{r.hookload_avg_N / 1e3:.1f}</td></tr>"
+        )
     miss = ("<p>No fit for: " + ", ".join(table.missing) + "</p>") if table.missing else ""
-    body = (f"<h1>ΔWOB per combination: {table.case}</h1>{img}<table>{head}{''.join(rows)}"
-            f"</table>{miss}")
+    body = (
+        f"<h1>ΔWOB per combination: {table.case}</h1>{img}<table>{head}{''.join(rows)}"
+        f"</table>{miss}"
+    )
     path.write_text(_html_page(f"ΔWOB {table.case}", body), encoding="utf-8")
     return path
 
 
 def format_wob_table(table) -> str:
     lines = [f"case {table.case}" + (f", model {table.model}" if table.model else "")]
-    hdr = (f"{'combination':<22}{'model':<22}{'fit':>5}{'ΔWOB [kN]':>11}{'90 % [kN]':>17}"
-           f"{'vib. length [m]':>17}{'friction pre/avg [kN]':>23}{'hook load [kN]':>16}")
+    hdr = (
+        f"{'combination':<22}{'model':<22}{'fit':>5}{'ΔWOB [kN]':>11}{'90 % [kN]':>17}"
+        f"{'vib. length [m]':>17}{'friction pre/avg [kN]':>23}{'hook load [kN]':>16}"
+    )
     lines += [hdr, "-" * len(hdr)]
     for r in table.rows:
-        iv = (f"{r.delta_wob_lo_N / 1e3:.2f}–{r.delta_wob_hi_N / 1e3:.2f}"
-              if r.delta_wob_lo_N is not None else "-")
+        iv = (
+            f"{r.delta_wob_lo_N / 1e3:.2f}–{r.delta_wob_hi_N / 1e3:.2f}"
+            if r.delta_wob_lo_N is not None
+            else "-"
+        )
         fr = f"{r.friction_pre_N / 1e3:.1f}/{r.friction_avg_N / 1e3:.1f}"
-        lines.append(f"{r.combo:<22}{r.model:<22}{str(r.fit_id):>5}{r.delta_wob_N / 1e3:>11.2f}"
-                     f"{iv:>17}{r.vibration_length_m:>17.0f}{fr:>23}{r.hookload_avg_N / 1e3:>16.1f}")
+        lines.append(
+            f"{r.combo:<22}{r.model:<22}{str(r.fit_id):>5}{r.delta_wob_N / 1e3:>11.2f}"
+            f"{iv:>17}{r.vibration_length_m:>17.0f}{fr:>23}{r.hookload_avg_N / 1e3:>16.1f}"
+        )
     if table.missing:
         lines.append("missing (no fit): " + ", ".join(table.missing))
     return "\n".join(lines)
@@ -111,20 +130,47 @@ def format_wob_table(table) -> str:
 @click.command("wob")
 @click.argument("case_file", metavar="CASE", type=click.Path(dir_okay=False, exists=True))
 @click.option("--db", "db_path", help="Parameter database (latest fit per combination).")
-@click.option("--params", "params_file", type=click.Path(dir_okay=False, exists=True),
-              help="Parameter-set export (aotfit db export) instead of a database.")
-@click.option("--combo", "combos", multiple=True, help="STEEL/FLUID/ROCK (repeatable); default all 12.")
+@click.option(
+    "--params",
+    "params_file",
+    type=click.Path(dir_okay=False, exists=True),
+    help="Parameter-set export (aotfit db export) instead of a database.",
+)
+@click.option(
+    "--combo", "combos", multiple=True, help="STEEL/FLUID/ROCK (repeatable); default all 12."
+)
 @click.option("--model", help="Use the latest fit of this model spec per combination.")
-@click.option("--samples", type=int, default=0, show_default=True,
-              help="Parameter sets drawn from each fit's covariance for a 90 % interval.")
+@click.option(
+    "--samples",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Parameter sets drawn from each fit's covariance for a 90 % interval.",
+)
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--workers", type=int, default=0, show_default=True,
-              help="Dask worker processes (0: run here, serially).")
+@click.option(
+    "--workers",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Dask worker processes (0: run here, serially).",
+)
 @click.option("--scheduler", help="Address of a running Dask scheduler.")
 @click.option("--report", type=click.Path(dir_okay=False), help="Write an HTML report.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def wob(case_file, db_path, params_file, combos, model, samples, seed, workers, scheduler,
-        report, as_json):
+def wob(
+    case_file,
+    db_path,
+    params_file,
+    combos,
+    model,
+    samples,
+    seed,
+    workers,
+    scheduler,
+    report,
+    as_json,
+):
     """ΔWOB on CASE for every steel–fluid–rock combination with a fit."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
@@ -134,9 +180,17 @@ def wob(case_file, db_path, params_file, combos, model, samples, seed, workers, 
         parse_combo(c)
     case = load_case(case_file)
     sets, _source = load_sets(db_path, params_file, model)
-    table = combo_wob(case, sets, combos or None, samples=samples, seed=seed, workers=workers,
-                      scheduler=scheduler, progress=not as_json and sys.stderr.isatty(),
-                      model=model)
+    table = combo_wob(
+        case,
+        sets,
+        combos or None,
+        samples=samples,
+        seed=seed,
+        workers=workers,
+        scheduler=scheduler,
+        progress=not as_json and sys.stderr.isatty(),
+        model=model,
+    )
     if report:
         write_wob_report(table, report)
     if as_json:
@@ -149,23 +203,55 @@ def wob(case_file, db_path, params_file, combos, model, samples, seed, workers, 
 
 @click.command("sweep")
 @click.argument("case_file", metavar="CASE", type=click.Path(dir_okay=False, exists=True))
-@click.option("--vary", "varies", multiple=True, required=True,
-              help="KEY=START:STOP:N or KEY=A,B,C with units, e.g. oscillator.frequency=8Hz:24Hz:5.")
+@click.option(
+    "--vary",
+    "varies",
+    multiple=True,
+    required=True,
+    help="KEY=START:STOP:N or KEY=A,B,C with units, e.g. oscillator.frequency=8Hz:24Hz:5.",
+)
 @click.option("--combo", "combos", multiple=True, help="STEEL/FLUID/ROCK (repeatable).")
 @click.option("--db", "db_path", help="Parameter database.")
-@click.option("--params", "params_file", type=click.Path(dir_okay=False, exists=True),
-              help="Parameter-set export instead of a database.")
+@click.option(
+    "--params",
+    "params_file",
+    type=click.Path(dir_okay=False, exists=True),
+    help="Parameter-set export instead of a database.",
+)
 @click.option("--model", help="Use the latest fit of this model spec per combination.")
-@click.option("--workers", type=int, default=None,
-              help="Worker processes of a local Dask cluster (default: CPU count; 0: serial).")
+@click.option(
+    "--workers",
+    type=int,
+    default=None,
+    help="Worker processes of a local Dask cluster (default: CPU count; 0: serial).",
+)
 @click.option("--scheduler", help="Address of a running Dask scheduler (tcp://host:8786).")
-@click.option("--out", type=click.Path(dir_okay=False), default="sweep.csv", show_default=True,
-              help="CSV written as results arrive.")
+@click.option(
+    "--out",
+    type=click.Path(dir_okay=False),
+    default="sweep.csv",
+    show_default=True,
+    help="CSV written as results arrive.",
+)
 @click.option("--resume", is_flag=True, help="Skip the points already in --out.")
-@click.option("--plots", type=click.Path(file_okay=False), help="Write heat maps / line plots here.")
+@click.option(
+    "--plots", type=click.Path(file_okay=False), help="Write heat maps / line plots here."
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def sweep_cmd(case_file, varies, combos, db_path, params_file, model, workers, scheduler, out,
-              resume, plots, as_json):
+def sweep_cmd(
+    case_file,
+    varies,
+    combos,
+    db_path,
+    params_file,
+    model,
+    workers,
+    scheduler,
+    out,
+    resume,
+    plots,
+    as_json,
+):
     """Sweep oscillator (or any case) parameters on Dask; ΔWOB per point and combination."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
@@ -185,8 +271,16 @@ def sweep_cmd(case_file, varies, combos, db_path, params_file, model, workers, s
         if combos:
             raise click.UsageError("--combo needs --db or --params")
         psets = {"case [friction]": None}
-    res = sweep(case, vs, psets, workers=workers, scheduler=scheduler, out=out, resume=resume,
-                progress=not as_json and sys.stderr.isatty())
+    res = sweep(
+        case,
+        vs,
+        psets,
+        workers=workers,
+        scheduler=scheduler,
+        out=out,
+        resume=resume,
+        progress=not as_json and sys.stderr.isatty(),
+    )
     pngs = [str(p) for p in plot_sweep(res, plots)] if plots else []
     if as_json:
         click.echo(_dump(res.to_dict() | {"plots": pngs}))

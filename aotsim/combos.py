@@ -42,8 +42,10 @@ def sample_parameter_sets(pset: Mapping[str, Any], n: int, seed: int = 0) -> lis
     names = list(cov["names"])
     mat = np.array([[np.nan if x is None else x for x in row] for row in cov["matrix"]], float)
     if not np.all(np.isfinite(mat)):
-        raise ValueError(f"{pset.get('combo', 'parameter set')}: the covariance is not finite "
-                         "(a parameter is not identifiable); refit before sampling")
+        raise ValueError(
+            f"{pset.get('combo', 'parameter set')}: the covariance is not finite "
+            "(a parameter is not identifiable); refit before sampling"
+        )
     specs = {p.name: p for p in parse_spec(pset["model"]).param_specs}
     mean = np.array([_val(pset["params"][k]) for k in names])
     lo = np.array([specs[k].lower for k in names])
@@ -59,8 +61,10 @@ def sample_parameter_sets(pset: Mapping[str, Any], n: int, seed: int = 0) -> lis
             if np.all((x >= lo) & (x <= hi)):
                 break
         x = np.clip(x, lo, hi)
-        params = {k: dict(v) if isinstance(v, Mapping) else {"value": v}
-                  for k, v in pset["params"].items()}
+        params = {
+            k: dict(v) if isinstance(v, Mapping) else {"value": v}
+            for k, v in pset["params"].items()
+        }
         for k, xv in zip(names, x):
             params[k]["value"] = float(xv)
         out.append({**pset, "params": params})
@@ -103,15 +107,23 @@ class ComboRow:
         return self.combo.split("/")[2]
 
     def to_dict(self) -> dict[str, Any]:
-        return {"steel": self.steel, "fluid": self.fluid, "rock": self.rock,
-                "model": self.model, "fit_id": self.fit_id,
-                "delta_wob_N": self.delta_wob_N, "delta_wob_lo_N": self.delta_wob_lo_N,
-                "delta_wob_hi_N": self.delta_wob_hi_N,
-                "delta_wob_nominal_N": self.delta_wob_nominal_N,
-                "vibration_length_m": self.vibration_length_m,
-                "friction_pre_N": self.friction_pre_N, "friction_avg_N": self.friction_avg_N,
-                "hookload_pre_N": self.hookload_pre_N, "hookload_avg_N": self.hookload_avg_N,
-                "samples": self.samples}
+        return {
+            "steel": self.steel,
+            "fluid": self.fluid,
+            "rock": self.rock,
+            "model": self.model,
+            "fit_id": self.fit_id,
+            "delta_wob_N": self.delta_wob_N,
+            "delta_wob_lo_N": self.delta_wob_lo_N,
+            "delta_wob_hi_N": self.delta_wob_hi_N,
+            "delta_wob_nominal_N": self.delta_wob_nominal_N,
+            "vibration_length_m": self.vibration_length_m,
+            "friction_pre_N": self.friction_pre_N,
+            "friction_avg_N": self.friction_avg_N,
+            "hookload_pre_N": self.hookload_pre_N,
+            "hookload_avg_N": self.hookload_avg_N,
+            "samples": self.samples,
+        }
 
 
 @dataclass(frozen=True)
@@ -124,15 +136,27 @@ class WobTable:
     model: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"case": self.case, "model": self.model,
-                "rows": [r.to_dict() for r in self.rows], "missing": list(self.missing)}
+        return {
+            "case": self.case,
+            "model": self.model,
+            "rows": [r.to_dict() for r in self.rows],
+            "missing": list(self.missing),
+        }
 
 
-def combo_wob(case: Any, sets: Mapping[str, Mapping[str, Any]],
-              combos: Sequence[str] | None = None, *, samples: int = 0, seed: int = 0,
-              workers: int | None = 0, scheduler: str | None = None,
-              options: Mapping[str, Any] | None = None, progress: bool = False,
-              model: str | None = None) -> WobTable:
+def combo_wob(
+    case: Any,
+    sets: Mapping[str, Mapping[str, Any]],
+    combos: Sequence[str] | None = None,
+    *,
+    samples: int = 0,
+    seed: int = 0,
+    workers: int | None = 0,
+    scheduler: str | None = None,
+    options: Mapping[str, Any] | None = None,
+    progress: bool = False,
+    model: str | None = None,
+) -> WobTable:
     """Run ``case`` for every combination in ``sets`` (``combo -> parameter set``).
 
     Parameters
@@ -157,8 +181,9 @@ def combo_wob(case: Any, sets: Mapping[str, Mapping[str, Any]],
         for j, pset in enumerate(draws):
             owner[len(tasks)] = (combo, j)
             tasks.append(Task(len(tasks), combo, {}, fluid, pset))
-    results = execute(case, tasks, workers=workers, scheduler=scheduler, options=options,
-                      progress=progress)
+    results = execute(
+        case, tasks, workers=workers, scheduler=scheduler, options=options, progress=progress
+    )
     rows = []
     for combo in have:
         idx = [i for i, (c, _) in owner.items() if c == combo]
@@ -170,17 +195,27 @@ def combo_wob(case: Any, sets: Mapping[str, Mapping[str, Any]],
         else:
             mean, lo, hi = nominal["delta_wob_N"], None, None
         s = sets[combo]
-        rows.append(ComboRow(
-            combo=combo, model=str(s["model"]),
-            fit_id=(s.get("provenance") or {}).get("fit_id"), delta_wob_N=mean,
-            delta_wob_lo_N=lo, delta_wob_hi_N=hi,
-            vibration_length_m=nominal["vibration_length_m"],
-            friction_pre_N=nominal["friction_pre_N"], friction_avg_N=nominal["friction_avg_N"],
-            hookload_pre_N=nominal["hookload_pre_N"], hookload_avg_N=nominal["hookload_avg_N"],
-            samples=len(draws), delta_wob_nominal_N=nominal["delta_wob_N"],
-            sample_delta_wob_N=tuple(draws)))
-    return WobTable(case=getattr(case, "name", "case"), rows=tuple(rows), missing=missing,
-                    model=model)
+        rows.append(
+            ComboRow(
+                combo=combo,
+                model=str(s["model"]),
+                fit_id=(s.get("provenance") or {}).get("fit_id"),
+                delta_wob_N=mean,
+                delta_wob_lo_N=lo,
+                delta_wob_hi_N=hi,
+                vibration_length_m=nominal["vibration_length_m"],
+                friction_pre_N=nominal["friction_pre_N"],
+                friction_avg_N=nominal["friction_avg_N"],
+                hookload_pre_N=nominal["hookload_pre_N"],
+                hookload_avg_N=nominal["hookload_avg_N"],
+                samples=len(draws),
+                delta_wob_nominal_N=nominal["delta_wob_N"],
+                sample_delta_wob_N=tuple(draws),
+            )
+        )
+    return WobTable(
+        case=getattr(case, "name", "case"), rows=tuple(rows), missing=missing, model=model
+    )
 
 
 def plot_wob_table(table: WobTable, path) -> None:

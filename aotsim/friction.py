@@ -42,8 +42,14 @@ from typing import Any, Mapping
 
 from aotsim.errors import CaseError
 
-__all__ = ["WallFriction", "from_parameter_set", "from_case_friction", "load_params_file",
-           "LEVELS", "DYNAMICS"]
+__all__ = [
+    "WallFriction",
+    "from_parameter_set",
+    "from_case_friction",
+    "load_params_file",
+    "LEVELS",
+    "DYNAMICS",
+]
 
 LEVELS = {"coulomb": 0, "stribeck": 1}
 DYNAMICS = {None: 0, "dahl": 1, "lugre": 2}
@@ -120,17 +126,22 @@ def _value(raw: Any, key: str) -> float:
 
 def _n_ref(pset: Mapping[str, Any]) -> float | None:
     """Find the lab reference normal force in a set (constants, provenance, extra)."""
-    places = [pset.get("constants"), (pset.get("provenance") or {}).get("constants"),
-              ((pset.get("provenance") or {}).get("extra") or {}).get("constants"),
-              pset.get("provenance"), (pset.get("provenance") or {}).get("extra")]
+    places = [
+        pset.get("constants"),
+        (pset.get("provenance") or {}).get("constants"),
+        ((pset.get("provenance") or {}).get("extra") or {}).get("constants"),
+        pset.get("provenance"),
+        (pset.get("provenance") or {}).get("extra"),
+    ]
     for p in places:
         if isinstance(p, Mapping) and isinstance(p.get("n_ref"), (int, float)):
             return float(p["n_ref"])
     return None
 
 
-def _build(spec: str, values: Mapping[str, float], per_newton_scale: float | None,
-           source: str, key: str) -> WallFriction:
+def _build(
+    spec: str, values: Mapping[str, float], per_newton_scale: float | None, source: str, key: str
+) -> WallFriction:
     """Common builder: ``per_newton_scale`` divides force-like parameters (1/N_lab)."""
     from aotfit.models import parse_spec
 
@@ -141,9 +152,11 @@ def _build(spec: str, values: Mapping[str, float], per_newton_scale: float | Non
     names = [t.name for t in model.terms]
     refused = [n for n in names if n in _REFUSED]
     if refused:
-        raise CaseError(f"model {model.spec!r}: term(s) {', '.join(refused)} not supported by the "
-                        "solver (supported: coulomb, stribeck, dahl, lugre, viscous, offset)",
-                        key=key)
+        raise CaseError(
+            f"model {model.spec!r}: term(s) {', '.join(refused)} not supported by the "
+            "solver (supported: coulomb, stribeck, dahl, lugre, viscous, offset)",
+            key=key,
+        )
     unknown = set(values) - set(model.names)
     if unknown:
         raise CaseError(f"model {model.spec!r} has no parameter(s) {sorted(unknown)}", key=key)
@@ -159,7 +172,9 @@ def _build(spec: str, values: Mapping[str, float], per_newton_scale: float | Non
         raise CaseError(
             f"model {model.spec!r}: {', '.join(force_like)} are per lab contact and need the lab "
             "normal force n_ref (constants.n_ref of the fit) to be carried to the wall; "
-            "add it to the parameter set", key=key)
+            "add it to the parameter set",
+            key=key,
+        )
     if per_newton_scale is not None:
         scale = per_newton_scale
     mu_c = p["mu_c"]
@@ -172,14 +187,23 @@ def _build(spec: str, values: Mapping[str, float], per_newton_scale: float | Non
     if dyn is not None and p["sigma0"] <= 0:
         raise CaseError("sigma0 must be > 0", key=f"{key}.sigma0")
     return WallFriction(
-        model="+".join(kept), mu_c=mu_c, mu_s=p.get("mu_s", mu_c), v_s=p.get("v_s", 1e-3),
-        delta=p.get("delta", 1.0), alpha=p.get("alpha", 1.0),
-        sigma0_per_n=p.get("sigma0", 0.0) * scale, sigma1_per_n=p.get("sigma1", 0.0) * scale,
-        c_v_per_n=p.get("c_v", 0.0) * scale, source=source, notes=tuple(notes))
+        model="+".join(kept),
+        mu_c=mu_c,
+        mu_s=p.get("mu_s", mu_c),
+        v_s=p.get("v_s", 1e-3),
+        delta=p.get("delta", 1.0),
+        alpha=p.get("alpha", 1.0),
+        sigma0_per_n=p.get("sigma0", 0.0) * scale,
+        sigma1_per_n=p.get("sigma1", 0.0) * scale,
+        c_v_per_n=p.get("c_v", 0.0) * scale,
+        source=source,
+        notes=tuple(notes),
+    )
 
 
-def from_parameter_set(pset: Mapping[str, Any], n_ref: float | None = None,
-                       source: str | None = None) -> WallFriction:
+def from_parameter_set(
+    pset: Mapping[str, Any], n_ref: float | None = None, source: str | None = None
+) -> WallFriction:
     """Wall friction from an aotfit parameter set ``{"model": ..., "params": {...}}``.
 
     Parameters
@@ -240,8 +264,11 @@ def load_params_file(path: str | Path, combo: str | None = None) -> tuple[dict[s
         if combo is None:
             if len(sets) != 1:
                 combos = ", ".join(str(s.get("combo")) for s in sets)
-                raise CaseError(f"file has {len(sets)} sets ({combos}); choose one with --combo",
-                                key="sets", file=p)
+                raise CaseError(
+                    f"file has {len(sets)} sets ({combos}); choose one with --combo",
+                    key="sets",
+                    file=p,
+                )
             chosen = sets[0]
         else:
             match = [s for s in sets if s.get("combo") == combo]

@@ -30,8 +30,9 @@ Normal force per length ``N`` (see :func:`contact_force`):
 Discretisation: elements between the nodes of ``Well.nodes(numerics.ds)``,
 split at survey stations and section boundaries;
 per element the mean inclination, Δθ/Δs and wrapped Δφ/Δs, and ``q`` as the
-element's length-weighted mean (exact across section boundaries); integrated from the bit up with one predictor–corrector
-step (N evaluated at the element's mid tension), second order in Δs.
+element's length-weighted mean (exact across section boundaries); integrated from the
+bit up with one predictor–corrector step (N evaluated at the element's mid tension),
+second order in Δs.
 """
 
 from __future__ import annotations
@@ -49,8 +50,13 @@ from aotsim.errors import CaseError
 from aotsim.string import MODES
 from aotsim.units import ColumnSpec, read_csv_table
 
-__all__ = ["contact_force", "StaticProfile", "static_profile", "hookload_vs_depth",
-           "compare_measured"]
+__all__ = [
+    "contact_force",
+    "StaticProfile",
+    "static_profile",
+    "hookload_vs_depth",
+    "compare_measured",
+]
 
 FloatArray = NDArray[np.float64]
 _SIGN = {"trip_out": 1.0, "trip_in": -1.0, "drilling": -1.0}
@@ -148,8 +154,9 @@ class StaticProfile:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (lists for arrays), SI units."""
-        out: dict[str, Any] = {k: getattr(self, k).tolist()
-                               for k in ("s", "tension", "normal_force", "friction", "q")}
+        out: dict[str, Any] = {
+            k: getattr(self, k).tolist() for k in ("s", "tension", "normal_force", "friction", "q")
+        }
         out.update(mode=self.mode, mu=self.mu, contact=self.contact, hookload=self.hookload)
         return out
 
@@ -230,9 +237,16 @@ def static_profile(
         tension[j] = t
     tension = tension[on_node]
     normal = contact_force(tension, sn.q, wn.inc, wn.dinc_ds, wn.dazi_ds, model)
-    return StaticProfile(s=wn.s.copy(), tension=tension, normal_force=np.asarray(normal),
-                         friction=sign * mu_v * np.asarray(normal), q=sn.q.copy(), mode=mode,
-                         mu=mu_v, contact=model)
+    return StaticProfile(
+        s=wn.s.copy(),
+        tension=tension,
+        normal_force=np.asarray(normal),
+        friction=sign * mu_v * np.asarray(normal),
+        q=sn.q.copy(),
+        mode=mode,
+        mu=mu_v,
+        contact=model,
+    )
 
 
 def hookload_vs_depth(
@@ -283,9 +297,11 @@ def compare_measured(
         Bad file, unknown mode, non-positive hook load or depth beyond the well
         (naming the file and line).
     """
-    cols = (ColumnSpec("depth", "m", "m", aliases=("md", "bit_depth")),
-            ColumnSpec("hookload", "N", "kN", aliases=("hook_load", "hkld")),
-            ColumnSpec("mode", None, required=False))
+    cols = (
+        ColumnSpec("depth", "m", "m", aliases=("md", "bit_depth")),
+        ColumnSpec("hookload", "N", "kN", aliases=("hook_load", "hkld")),
+        ColumnSpec("mode", None, required=False),
+    )
     data, lines = read_csv_table(csv_path, cols)
     depth, measured = data["depth"], data["hookload"]
     if depth.size == 0:
@@ -293,14 +309,21 @@ def compare_measured(
     modes = [str(m).strip() or "drilling" for m in data.get("mode", ["drilling"] * depth.size)]
     for k, line in enumerate(lines):
         if modes[k] not in MODES:
-            raise CaseError(f"mode must be one of {', '.join(MODES)}, got {modes[k]!r}",
-                            key="mode", file=csv_path, line=int(line))
+            raise CaseError(
+                f"mode must be one of {', '.join(MODES)}, got {modes[k]!r}",
+                key="mode",
+                file=csv_path,
+                line=int(line),
+            )
         if not 0 < depth[k] <= case.well.total_depth:
-            raise CaseError(f"depth must be in (0, {case.well.total_depth:g}] m",
-                            key="depth", file=csv_path, line=int(line))
+            raise CaseError(
+                f"depth must be in (0, {case.well.total_depth:g}] m",
+                key="depth",
+                file=csv_path,
+                line=int(line),
+            )
         if not measured[k] > 0:
-            raise CaseError("hookload must be > 0", key="hookload", file=csv_path,
-                            line=int(line))
+            raise CaseError("hookload must be > 0", key="hookload", file=csv_path, line=int(line))
     cache: dict[tuple[float, str], float] = {}
     model = np.empty_like(measured)
     for k in range(depth.size):
@@ -309,8 +332,15 @@ def compare_measured(
             cache[key] = static_profile(case, modes[k], mu, key[0], contact=contact).hookload
         model[k] = cache[key]
     err = 100.0 * (model - measured) / measured
-    return {"depth": depth, "mode": modes, "measured": measured, "model": model,
-            "error_pct": err, "max_abs_error_pct": float(np.max(np.abs(err))),
-            "mean_abs_error_pct": float(np.mean(np.abs(err))), "n": int(depth.size),
-            "mu": case.friction.mu if mu is None else float(mu),
-            "contact": case.friction.contact if contact is None else contact}
+    return {
+        "depth": depth,
+        "mode": modes,
+        "measured": measured,
+        "model": model,
+        "error_pct": err,
+        "max_abs_error_pct": float(np.max(np.abs(err))),
+        "mean_abs_error_pct": float(np.mean(np.abs(err))),
+        "n": int(depth.size),
+        "mu": case.friction.mu if mu is None else float(mu),
+        "contact": case.friction.contact if contact is None else contact,
+    }

@@ -47,7 +47,8 @@ def tool_node(length: float, distance_from_bit: float, ds: float, n_nodes: int) 
     if not 1 <= j <= n_nodes - 2:
         raise ValueError(
             f"oscillator at {distance_from_bit:g} m from the bit falls on node {j} of "
-            f"0..{n_nodes - 1}; it must be strictly between the hook and the bit")
+            f"0..{n_nodes - 1}; it must be strictly between the hook and the bit"
+        )
     return j
 
 
@@ -56,8 +57,9 @@ def excitation(t: float | np.ndarray, force_amplitude: float, frequency: float):
     return force_amplitude * np.sin(2.0 * math.pi * frequency * np.asarray(t, dtype=float))
 
 
-def split_tool(arrays: dict[str, np.ndarray], j: int, halves: dict[str, tuple[float, float]]
-               ) -> dict[str, np.ndarray]:
+def split_tool(
+    arrays: dict[str, np.ndarray], j: int, halves: dict[str, tuple[float, float]]
+) -> dict[str, np.ndarray]:
     """Duplicate node ``j`` of every per-node array; ``halves`` gives the two faces' values.
 
     ``arrays`` maps a name to a per-node array; for a name in ``halves`` the
@@ -68,5 +70,5 @@ def split_tool(arrays: dict[str, np.ndarray], j: int, halves: dict[str, tuple[fl
     for name, arr in arrays.items():
         a = np.asarray(arr, dtype=float)
         up, lo = halves.get(name, (a[j], a[j]))
-        out[name] = np.concatenate([a[:j], [up, lo], a[j + 1:]])
+        out[name] = np.concatenate([a[:j], [up, lo], a[j + 1 :]])
     return out

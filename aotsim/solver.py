@@ -58,10 +58,23 @@ from aotfit.models.static import coulomb_ref, stribeck_kernel, stribeck_ref
 from aotsim.errors import CaseError, SimulationError, UnstableStepError
 from aotsim.friction import WallFriction, from_case_friction, from_parameter_set
 
-__all__ = ["SolverOptions", "Chain", "Drive", "Steady", "Problem", "build_chain", "straight_chain",
-           "problem_from_case",
-           "steady_state", "stability_limit", "make_problem", "simulate", "run", "RECORD_FIELDS",
-           "V_BLOWUP"]
+__all__ = [
+    "SolverOptions",
+    "Chain",
+    "Drive",
+    "Steady",
+    "Problem",
+    "build_chain",
+    "straight_chain",
+    "problem_from_case",
+    "steady_state",
+    "stability_limit",
+    "make_problem",
+    "simulate",
+    "run",
+    "RECORD_FIELDS",
+    "V_BLOWUP",
+]
 
 JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -70,9 +83,21 @@ V_BLOWUP = 1.0e3
 #: steady rule: largest creep of the bit over the window, relative to ROP
 CREEP_TOL = 0.1
 #: recorded signals, one column each (state at t_n; velocities at t_n + Δt/2)
-RECORD_FIELDS = ("t", "hook_load", "wob", "bit_displacement", "bit_velocity", "excitation",
-                 "tool_force_upper", "tool_force_lower", "tension_above_tool",
-                 "tension_below_tool", "tool_velocity", "friction_total", "hook_velocity")
+RECORD_FIELDS = (
+    "t",
+    "hook_load",
+    "wob",
+    "bit_displacement",
+    "bit_velocity",
+    "excitation",
+    "tool_force_upper",
+    "tool_force_lower",
+    "tension_above_tool",
+    "tension_below_tool",
+    "tool_velocity",
+    "friction_total",
+    "hook_velocity",
+)
 _NREC = len(RECORD_FIELDS)
 MODES = ("displacement", "force")
 
@@ -187,7 +212,7 @@ class Drive:
     flow_velocity: float = 0.0
     mode: str = "displacement"
     rock_stiffness: float = 5.0e7
-    hook_load: float | None = None   # force mode: held hook load [N]; None = steady value
+    hook_load: float | None = None  # force mode: held hook load [N]; None = steady value
 
 
 @dataclass(frozen=True, eq=False)
@@ -217,27 +242,33 @@ class Problem:
     friction: WallFriction
     drive: Drive
     steady: Steady
-    damping: np.ndarray          # total linear damping per node [N·s/m]
-    sigma0_node: np.ndarray      # pre-sliding stiffness per node [N/m]
-    sigma1_node: np.ndarray      # LuGre damping per node [N·s/m]
+    damping: np.ndarray  # total linear damping per node [N·s/m]
+    sigma0_node: np.ndarray  # pre-sliding stiffness per node [N/m]
+    sigma1_node: np.ndarray  # LuGre damping per node [N·s/m]
     dt: float
     dt_max: float
     limit: str
     n_steps: int
-    window: tuple[int, int]      # [start, end) steps averaged
+    window: tuple[int, int]  # [start, end) steps averaged
     record_every: int
     fast: bool = True
     check_every: int = 64
     contact: str = "soft_string"
     meta: dict = field(default_factory=dict)
-    steady_tol: float | None = None     # None: fixed window; else run until steady
-    max_settle_time: float = 200.0      # [s] cap of the steady rule
+    steady_tol: float | None = None  # None: fixed window; else run until steady
+    max_settle_time: float = 200.0  # [s] cap of the steady rule
 
 
 # =========================================================================== geometry
-def build_chain(well: Any, string: Any, fluid: Any, ds: float, length: float | None = None,
-                tool_distance: float | None = None, tool_stiffness: float | None = None
-                ) -> Chain:
+def build_chain(
+    well: Any,
+    string: Any,
+    fluid: Any,
+    ds: float,
+    length: float | None = None,
+    tool_distance: float | None = None,
+    tool_stiffness: float | None = None,
+) -> Chain:
     """Lumped-node chain of the string in the well, with the tool split if given.
 
     Parameters
@@ -284,13 +315,13 @@ def build_chain(well: Any, string: Any, fluid: Any, ds: float, length: float | N
 
         def split(left, right, both=None):
             both = left + right if both is None else both
-            return np.concatenate([both[:j], [left[j], right[j]], both[j + 1:]])
+            return np.concatenate([both[:j], [left[j], right[j]], both[j + 1 :]])
 
         def dup(a):
-            return np.concatenate([a[:j + 1], a[j:]])
+            return np.concatenate([a[: j + 1], a[j:]])
 
         mass, ell, qw, cf = split(mL, mR), split(lL, lR), split(qL, qR), split(cL, cR)
-        kl2 = np.concatenate([kl[:j + 1], [tool_stiffness], kl[j + 1:]])
+        kl2 = np.concatenate([kl[: j + 1], [tool_stiffness], kl[j + 1 :]])
         kr2 = np.concatenate([kr[:j], [tool_stiffness], kr[j:]])
         kl, kr = kl2, kr2
         s, inc, dinc, dazi = dup(s), dup(inc), dup(dinc), dup(dazi)
@@ -298,16 +329,38 @@ def build_chain(well: Any, string: Any, fluid: Any, ds: float, length: float | N
         mass, ell, qw, cf = mL + mR, lL + lR, qL + qR, cL + cR
     q_node = qw / ell
     steel = max(math.sqrt(sec.youngs_modulus / sec.density) for sec in string.sections)
-    return Chain(s=s, mass=mass, length=ell, k_left=kl, k_right=kr, weight=qw * np.cos(inc),
-                 damping_fluid=cf, q=q_node, inc=inc, dinc_ds=dinc, dazi_ds=dazi, tool=tool,
-                 ds=h, steel_wave_speed=steel)
+    return Chain(
+        s=s,
+        mass=mass,
+        length=ell,
+        k_left=kl,
+        k_right=kr,
+        weight=qw * np.cos(inc),
+        damping_fluid=cf,
+        q=q_node,
+        inc=inc,
+        dinc_ds=dinc,
+        dazi_ds=dazi,
+        tool=tool,
+        ds=h,
+        steel_wave_speed=steel,
+    )
 
 
-def straight_chain(length: float, ds: float, *, inclination: float = 0.0, ea: float = 4.0e8,
-                   linear_mass: float = 30.0, q: float | None = None, od: float = 0.127,
-                   shear_coefficient: float = 0.0, tool_distance: float | None = None,
-                   tool_stiffness: float | None = None, steel_wave_speed: float | None = None
-                   ) -> Chain:
+def straight_chain(
+    length: float,
+    ds: float,
+    *,
+    inclination: float = 0.0,
+    ea: float = 4.0e8,
+    linear_mass: float = 30.0,
+    q: float | None = None,
+    od: float = 0.127,
+    shear_coefficient: float = 0.0,
+    tool_distance: float | None = None,
+    tool_stiffness: float | None = None,
+    steel_wave_speed: float | None = None,
+) -> Chain:
     """Uniform straight string (constant inclination) for verification problems.
 
     ``q`` defaults to g·linear_mass (no buoyancy); ``steel_wave_speed``
@@ -321,11 +374,11 @@ def straight_chain(length: float, ds: float, *, inclination: float = 0.0, ea: fl
     c = math.sqrt(ea / linear_mass)
     e_mod = ea / area
     well = Well.from_stations([0.0, length], [inclination, inclination], [0.0, 0.0])
-    sec = Section(length=length, od=od, id=0.0, linear_mass=linear_mass, youngs_modulus=e_mod,
-                  density=rho)
+    sec = Section(
+        length=length, od=od, id=0.0, linear_mass=linear_mass, youngs_modulus=e_mod, density=rho
+    )
     fluid = Fluid(density=0.0, shear_coefficient=shear_coefficient)
-    ch = build_chain(well, DrillString((sec,)), fluid, ds, length, tool_distance,
-                     tool_stiffness)
+    ch = build_chain(well, DrillString((sec,)), fluid, ds, length, tool_distance, tool_stiffness)
     if q is not None:
         g_std = 9.80665 * linear_mass
         ch = replace(ch, weight=ch.weight * (q / g_std), q=ch.q * (q / g_std))
@@ -346,8 +399,9 @@ def _level_code(wf: WallFriction, fast: bool) -> int:
     return LEVEL_STRIBECK1_FAST if wf.delta == 1.0 else LEVEL_STRIBECK_FAST
 
 
-def steady_state(chain: Chain, wf: WallFriction, drive: Drive, contact: str = "soft_string",
-                 fast: bool = True) -> Steady:
+def steady_state(
+    chain: Chain, wf: WallFriction, drive: Drive, contact: str = "soft_string", fast: bool = True
+) -> Steady:
     """Steady sliding at ROP: the discrete U_tt = 0 solution, integrated from the bit up.
 
     Node balance T_right − T_left + g − c·v − f = 0 with T_right = −WOB at the
@@ -369,8 +423,11 @@ def steady_state(chain: Chain, wf: WallFriction, drive: Drive, contact: str = "s
     t_right = -drive.wob
     hook = 0.0
     for i in range(n - 1, -1, -1):
-        nrm = float(contact_force(t_right, chain.q[i], chain.inc[i], chain.dinc_ds[i],
-                                  chain.dazi_ds[i], contact))
+        nrm = float(
+            contact_force(
+                t_right, chain.q[i], chain.inc[i], chain.dinc_ds[i], chain.dazi_ds[i], contact
+            )
+        )
         normal[i] = nrm
         nl = nrm * chain.length[i]
         fric[i] = sgn * mu * nl
@@ -391,12 +448,21 @@ def steady_state(chain: Chain, wf: WallFriction, drive: Drive, contact: str = "s
         state = np.where(s0 > 0, fric / np.where(s0 > 0, s0, 1.0), 0.0)
     else:
         state = np.zeros(n)
-    return Steady(u=u, friction=fric, normal=normal, normal_node=nnode, tension=tension,
-                  hookload=hook, state=state, mu=mu)
+    return Steady(
+        u=u,
+        friction=fric,
+        normal=normal,
+        normal_node=nnode,
+        tension=tension,
+        hookload=hook,
+        state=state,
+        mu=mu,
+    )
 
 
-def stability_limit(chain: Chain, wf: WallFriction, normal_node: np.ndarray,
-                    drive: Drive) -> tuple[float, str]:
+def stability_limit(
+    chain: Chain, wf: WallFriction, normal_node: np.ndarray, drive: Drive
+) -> tuple[float, str]:
     """Largest stable explicit step [s] and a description of what sets it.
 
     The CFL limit Δs/c uses the steel wave speed c = √(E/ρ) (not below the
@@ -415,8 +481,13 @@ def stability_limit(chain: Chain, wf: WallFriction, normal_node: np.ndarray,
     w2 = (2.0 * (chain.k_left + chain.k_right) + extra) / chain.mass
     i = int(np.argmax(w2))
     dt_node = 2.0 / math.sqrt(w2[i])
-    limits = [(dt_cfl, f"CFL limit ds/c = {chain.ds:.6g} m / {chain.steel_wave_speed:.6g} m/s "
-                       f"= {dt_cfl:.4e} s (c = sqrt(E/rho) of the steel)")]
+    limits = [
+        (
+            dt_cfl,
+            f"CFL limit ds/c = {chain.ds:.6g} m / {chain.steel_wave_speed:.6g} m/s "
+            f"= {dt_cfl:.4e} s (c = sqrt(E/rho) of the steel)",
+        )
+    ]
     if dt_node < dt_cfl:
         if chain.tool >= 0 and i in (chain.tool, chain.tool + 1):
             what = "the oscillator spring K"
@@ -426,10 +497,15 @@ def stability_limit(chain: Chain, wf: WallFriction, normal_node: np.ndarray,
             what = "the pre-sliding stiffness of the friction law"
         else:
             what = "a stiff section change"
-        limits.append((dt_node, f"node {i} ({what}): 2/omega_max with omega_max^2 <= "
-                                f"{w2[i]:.6g} 1/s^2, below the CFL limit ds/c = "
-                                f"{chain.ds:.6g} m / {chain.steel_wave_speed:.6g} m/s = "
-                                f"{dt_cfl:.4e} s"))
+        limits.append(
+            (
+                dt_node,
+                f"node {i} ({what}): 2/omega_max with omega_max^2 <= "
+                f"{w2[i]:.6g} 1/s^2, below the CFL limit ds/c = "
+                f"{chain.ds:.6g} m / {chain.steel_wave_speed:.6g} m/s = "
+                f"{dt_cfl:.4e} s",
+            )
+        )
     if wf.dynamics_id == 2 and wf.sigma1_per_n > 0:
         s1 = wf.sigma1_per_n * normal_node
         with np.errstate(divide="ignore"):
@@ -512,8 +588,9 @@ def _level_mu(level, speed, mu_c, mu_s, v_s, delta):
 
 
 @njit(**JIT_HOT)
-def _sweep_dynamic(i0, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level, mu_c, mu_s,
-                   v_s, delta, alpha, dyn):
+def _sweep_dynamic(
+    i0, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level, mu_c, mu_s, v_s, delta, alpha, dyn
+):
     """Nodes i0..M with Dahl (dyn 1) or LuGre (dyn 2) friction, one state per node."""
     for i in range(i0, M + 1):
         uc = U[i + 1]
@@ -536,8 +613,34 @@ def _sweep_dynamic(i0, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level,
 
 
 @njit(**JIT_HOT)
-def _kernel(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic, n0, nsteps,
-            rec, facc, uacc, vmin, vmax, acc, status):
+def _kernel(
+    Ua,
+    Ub,
+    v,
+    fs,
+    dv,
+    g,
+    k,
+    a,
+    b,
+    ib,
+    g0,
+    nl,
+    bn,
+    s0n,
+    s1n,
+    sc,
+    ic,
+    n0,
+    nsteps,
+    rec,
+    facc,
+    uacc,
+    vmin,
+    vmax,
+    acc,
+    status,
+):
     """Advance ``nsteps`` steps from step ``n0``; state in place (``Ua`` holds U on return).
 
     ``sc``: dt, mu_c, mu_s, v_s, delta, alpha, v_rop, u_hook0, wob0, k_rock,
@@ -572,20 +675,56 @@ def _kernel(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic, n0,
             g[tool] = g0[tool] + fe
         if dyn == 0:
             if hook_mode == 1:
-                _node_static(0, U, Un, v, dv, k, a, b, g, bn, dt,
-                             _level_mu(level, abs(v[0]), mu_c, mu_s, v_s, delta), mu0)
+                _node_static(
+                    0,
+                    U,
+                    Un,
+                    v,
+                    dv,
+                    k,
+                    a,
+                    b,
+                    g,
+                    bn,
+                    dt,
+                    _level_mu(level, abs(v[0]), mu_c, mu_s, v_s, delta),
+                    mu0,
+                )
             if level == LEVEL_COULOMB:
                 _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
             elif level == LEVEL_STRIBECK1_FAST:
                 _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0)
             elif level == LEVEL_STRIBECK_FAST:
-                _sweep_stribeck_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta,
-                                     mu0)
+                _sweep_stribeck_fast(
+                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0
+                )
             else:
                 _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0)
         else:
-            _sweep_dynamic(0 if hook_mode == 1 else 1, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n,
-                           s1n, dt, level, mu_c, mu_s, v_s, delta, alpha, dyn)
+            _sweep_dynamic(
+                0 if hook_mode == 1 else 1,
+                M,
+                U,
+                Un,
+                v,
+                fs,
+                dv,
+                k,
+                a,
+                b,
+                g,
+                nl,
+                s0n,
+                s1n,
+                dt,
+                level,
+                mu_c,
+                mu_s,
+                v_s,
+                delta,
+                alpha,
+                dyn,
+            )
         if hook_mode == 0:
             Un[1] = u_hook0 + v_rop * (t + dt)
             v[0] = v_rop
@@ -644,8 +783,9 @@ def _kernel(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic, n0,
         Ua[:] = U
 
 
-def _mu_np(level: int, speed: np.ndarray, mu_c: float, mu_s: float, v_s: float,
-           delta: float) -> np.ndarray:
+def _mu_np(
+    level: int, speed: np.ndarray, mu_c: float, mu_s: float, v_s: float, delta: float
+) -> np.ndarray:
     p = {"mu_c": mu_c, "mu_s": mu_s, "v_s": v_s, "delta": delta}
     if level == LEVEL_COULOMB:
         return coulomb_ref(speed, p)
@@ -656,8 +796,34 @@ def _mu_np(level: int, speed: np.ndarray, mu_c: float, mu_s: float, v_s: float,
     return stribeck_ref(speed, p)
 
 
-def _numpy_steps(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic, n0, nsteps,
-                 rec, facc, uacc, vmin, vmax, acc, status):
+def _numpy_steps(
+    Ua,
+    Ub,
+    v,
+    fs,
+    dv,
+    g,
+    k,
+    a,
+    b,
+    ib,
+    g0,
+    nl,
+    bn,
+    s0n,
+    s1n,
+    sc,
+    ic,
+    n0,
+    nsteps,
+    rec,
+    facc,
+    uacc,
+    vmin,
+    vmax,
+    acc,
+    status,
+):
     """Numpy twin of :func:`_kernel`: the same scheme, vectorised over nodes, Python time loop.
 
     Friction levels come from the aotfit numpy references (``coulomb_ref``,
@@ -688,8 +854,8 @@ def _numpy_steps(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic
         g[M] = g0[M] - wob
         if tool >= 0:
             g[tool] = g0[tool] + fe
-        uc = U[i0 + 1:M + 2]
-        force = k[sl] * (U[i0 + 2:M + 3] - uc) - kleft[sl] * (uc - U[i0:M + 1]) + g[sl]
+        uc = U[i0 + 1 : M + 2]
+        force = k[sl] * (U[i0 + 2 : M + 3] - uc) - kleft[sl] * (uc - U[i0 : M + 1]) + g[sl]
         vo = v[sl].copy()
         mu = _mu_np(level, np.abs(vo), mu_c, mu_s, v_s, delta)
         if dyn == 0:
@@ -710,7 +876,7 @@ def _numpy_steps(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic
             dv[sl] = b[sl] * f
         v[sl] = vn
         Un = U.copy()
-        Un[i0 + 1:M + 2] = uc + dt * vn
+        Un[i0 + 1 : M + 2] = uc + dt * vn
         if hook_mode == 0:
             Un[1] = u_hook0 + v_rop * (t + dt)
             v[0] = v_rop
@@ -723,9 +889,13 @@ def _numpy_steps(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic
             rec[row, :6] = (t, hl, wob, U[M + 1], v[M], fe)
             if tool >= 0:
                 gap = U[tool + 2] - U[tool + 1]
-                rec[row, 6:11] = (k[tool] * gap + fe, k[tool] * gap,
-                                  k[tool - 1] * (U[tool + 1] - U[tool]),
-                                  k[tool + 1] * (U[tool + 3] - U[tool + 2]), v[tool])
+                rec[row, 6:11] = (
+                    k[tool] * gap + fe,
+                    k[tool] * gap,
+                    k[tool - 1] * (U[tool + 1] - U[tool]),
+                    k[tool + 1] * (U[tool + 3] - U[tool + 2]),
+                    v[tool],
+                )
             rec[row, 11] = (dv * ib).sum()
             rec[row, 12] = v[0]
         if win_start <= n < win_end:
@@ -733,7 +903,7 @@ def _numpy_steps(Ua, Ub, v, fs, dv, g, k, a, b, ib, g0, nl, bn, s0n, s1n, sc, ic
             acc[1] += hl
             acc[2] += wob
             facc += dv * ib
-            uacc += U[1:M + 2]
+            uacc += U[1 : M + 2]
             np.minimum(vmin, v, out=vmin)
             np.maximum(vmax, v, out=vmax)
         if n % check_every == 0 or n == n0 + nsteps - 1:
@@ -757,12 +927,24 @@ def _numerics(case: Any, opts: SolverOptions) -> dict[str, Any]:
     return out
 
 
-def make_problem(chain: Chain, wf: WallFriction, drive: Drive, *, dt: float | None = None,
-                 cfl_safety: float = 0.9, settle_time: float = 5.0, averaging_cycles: int = 10,
-                 simulate_time: float | None = None, contact: str = "soft_string",
-                 records_per_period: int = 32, fast: bool = True, check_every: int = 64,
-                 meta: dict | None = None, steady_tol: float | None = None,
-                 max_settle_time: float = 200.0) -> Problem:
+def make_problem(
+    chain: Chain,
+    wf: WallFriction,
+    drive: Drive,
+    *,
+    dt: float | None = None,
+    cfl_safety: float = 0.9,
+    settle_time: float = 5.0,
+    averaging_cycles: int = 10,
+    simulate_time: float | None = None,
+    contact: str = "soft_string",
+    records_per_period: int = 32,
+    fast: bool = True,
+    check_every: int = 64,
+    meta: dict | None = None,
+    steady_tol: float | None = None,
+    max_settle_time: float = 200.0,
+) -> Problem:
     """Steady state, stability check, time step and averaging window for a chain.
 
     The time step: ``dt`` if given (above the limit → :class:`UnstableStepError`),
@@ -787,12 +969,16 @@ def make_problem(chain: Chain, wf: WallFriction, drive: Drive, *, dt: float | No
             raise UnstableStepError(
                 f"numerics.dt = {dt:.6g} s is above the stability limit {dt_max:.6g} s of the "
                 f"explicit scheme, set by the {limit}; remove dt to get a stable default "
-                f"({cfl_safety:g} of the limit)", dt=dt, dt_max=dt_max)
+                f"({cfl_safety:g} of the limit)",
+                dt=dt,
+                dt_max=dt_max,
+            )
         per = max(1, int(round(period / dt)))
     else:
         if not 0 < cfl_safety <= 1:
-            raise CaseError(f"cfl_safety must be in (0, 1], got {cfl_safety!r}",
-                            key="numerics.cfl_safety")
+            raise CaseError(
+                f"cfl_safety must be in (0, 1], got {cfl_safety!r}", key="numerics.cfl_safety"
+            )
         per = int(math.ceil(period / (cfl_safety * dt_max) - 1e-9))
         dt = period / per
     start = int(math.ceil(settle_time / period - 1e-9)) * per
@@ -803,12 +989,27 @@ def make_problem(chain: Chain, wf: WallFriction, drive: Drive, *, dt: float | No
     rec_every = max(1, per // max(1, records_per_period))
     nl = steady.normal_node
     damping = chain.damping_fluid + wf.c_v_per_n * nl
-    return Problem(chain=chain, friction=wf, drive=drive, steady=steady, damping=damping,
-                   sigma0_node=wf.sigma0_per_n * nl, sigma1_node=wf.sigma1_per_n * nl, dt=dt,
-                   dt_max=dt_max, limit=limit, n_steps=n_steps, window=(start, end),
-                   record_every=rec_every, fast=fast, check_every=check_every, contact=contact,
-                   meta=dict(meta or {}), steady_tol=steady_tol,
-                   max_settle_time=max(float(max_settle_time), start * dt))
+    return Problem(
+        chain=chain,
+        friction=wf,
+        drive=drive,
+        steady=steady,
+        damping=damping,
+        sigma0_node=wf.sigma0_per_n * nl,
+        sigma1_node=wf.sigma1_per_n * nl,
+        dt=dt,
+        dt_max=dt_max,
+        limit=limit,
+        n_steps=n_steps,
+        window=(start, end),
+        record_every=rec_every,
+        fast=fast,
+        check_every=check_every,
+        contact=contact,
+        meta=dict(meta or {}),
+        steady_tol=steady_tol,
+        max_settle_time=max(float(max_settle_time), start * dt),
+    )
 
 
 @dataclass
@@ -846,32 +1047,79 @@ def _arrays(pb: Problem) -> tuple[tuple, np.ndarray, np.ndarray, _State]:
     consts = (ch.k_right.copy(), a, b, ib, g0, nl, b * nl, pb.sigma0_node, pb.sigma1_node)
     mu0 = wf.static_coefficient
     hook_mode = 1 if dr.mode == "force" else 0
-    sc = np.array([dt, wf.mu_c, wf.mu_s, wf.v_s, wf.delta, wf.alpha, dr.v_rop, st.u[0], dr.wob,
-                   dr.rock_stiffness, st.u[-1], dr.force_amplitude,
-                   2.0 * math.pi * dr.frequency,
-                   st.hookload if dr.hook_load is None else dr.hook_load, pb.damping[0], st.mu,
-                   mu0])
-    ic = np.array([_level_code(wf, pb.fast), wf.dynamics_id, 0, hook_mode, ch.tool, n - 1,
-                   pb.record_every, pb.window[0], pb.window[1], pb.check_every], dtype=np.int64)
+    sc = np.array(
+        [
+            dt,
+            wf.mu_c,
+            wf.mu_s,
+            wf.v_s,
+            wf.delta,
+            wf.alpha,
+            dr.v_rop,
+            st.u[0],
+            dr.wob,
+            dr.rock_stiffness,
+            st.u[-1],
+            dr.force_amplitude,
+            2.0 * math.pi * dr.frequency,
+            st.hookload if dr.hook_load is None else dr.hook_load,
+            pb.damping[0],
+            st.mu,
+            mu0,
+        ]
+    )
+    ic = np.array(
+        [
+            _level_code(wf, pb.fast),
+            wf.dynamics_id,
+            0,
+            hook_mode,
+            ch.tool,
+            n - 1,
+            pb.record_every,
+            pb.window[0],
+            pb.window[1],
+            pb.check_every,
+        ],
+        dtype=np.int64,
+    )
     U = np.zeros(n + 2)
-    U[1:n + 1] = st.u
+    U[1 : n + 1] = st.u
     nmax = pb.n_steps
     if pb.steady_tol is not None:
         per = min(pb.window[1] - pb.window[0], pb.n_steps)
         nmax = max(nmax, int(math.ceil(pb.max_settle_time / dt - 1e-9)) + 2 * per)
     nrec = (nmax - 1) // pb.record_every + 1
     rec = np.full((nrec, _NREC), np.nan)
-    state = _State(U=U, Ub=U.copy(), v=np.full(n, dr.v_rop), fs=st.state.copy(),
-                   dv=st.friction * b, g=g0.copy(), rec=rec, facc=np.zeros(n),
-                   uacc=np.zeros(n), vmin=np.full(n, np.inf), vmax=np.full(n, -np.inf),
-                   acc=np.zeros(4), status=np.zeros(3, dtype=np.int64), window=pb.window,
-                   n_steps=pb.n_steps)
+    state = _State(
+        U=U,
+        Ub=U.copy(),
+        v=np.full(n, dr.v_rop),
+        fs=st.state.copy(),
+        dv=st.friction * b,
+        g=g0.copy(),
+        rec=rec,
+        facc=np.zeros(n),
+        uacc=np.zeros(n),
+        vmin=np.full(n, np.inf),
+        vmax=np.full(n, -np.inf),
+        acc=np.zeros(4),
+        status=np.zeros(3, dtype=np.int64),
+        window=pb.window,
+        n_steps=pb.n_steps,
+    )
     return consts, sc, ic, state
 
 
-def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None] | None = None,
-             chunk: int = 2000, u0: np.ndarray | None = None, v0: np.ndarray | None = None,
-             observer: Callable[[Any], None] | None = None) -> tuple[_State, float]:
+def simulate(
+    pb: Problem,
+    backend: str = "numba",
+    progress: Callable[[int], None] | None = None,
+    chunk: int = 2000,
+    u0: np.ndarray | None = None,
+    v0: np.ndarray | None = None,
+    observer: Callable[[Any], None] | None = None,
+) -> tuple[_State, float]:
     """Run the problem; returns the final state arrays and the wall-clock time [s].
 
     ``u0``/``v0`` replace the steady initial displacements / velocities (for
@@ -902,7 +1150,7 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
         raise ValueError(f"backend must be 'numba' or 'numpy', got {backend!r}")
     consts, sc, ic, s = _arrays(pb)
     if u0 is not None:
-        s.U[1:pb.chain.n + 1] = u0
+        s.U[1 : pb.chain.n + 1] = u0
         s.Ub[:] = s.U
     if v0 is not None:
         s.v[:] = v0
@@ -913,14 +1161,38 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
     def advance(to: int) -> None:
         while pos[0] < to:
             k = min(chunk, to - pos[0])
-            step(s.U, s.Ub, s.v, s.fs, s.dv, s.g, *consts, sc, ic, pos[0], k, s.rec, s.facc,
-                 s.uacc, s.vmin, s.vmax, s.acc, s.status)
+            step(
+                s.U,
+                s.Ub,
+                s.v,
+                s.fs,
+                s.dv,
+                s.g,
+                *consts,
+                sc,
+                ic,
+                pos[0],
+                k,
+                s.rec,
+                s.facc,
+                s.uacc,
+                s.vmin,
+                s.vmax,
+                s.acc,
+                s.status,
+            )
             if s.status[0] != 0:
-                what = "non-finite (NaN) velocity" if s.status[0] == 1 else (
-                    f"node speed above {V_BLOWUP:g} m/s (blow-up)")
-                raise SimulationError(f"{what}; check dt, the friction parameters and the loads",
-                                      step=int(s.status[1]), node=int(s.status[2]),
-                                      time=float(s.status[1]) * pb.dt)
+                what = (
+                    "non-finite (NaN) velocity"
+                    if s.status[0] == 1
+                    else (f"node speed above {V_BLOWUP:g} m/s (blow-up)")
+                )
+                raise SimulationError(
+                    f"{what}; check dt, the friction parameters and the loads",
+                    step=int(s.status[1]),
+                    node=int(s.status[2]),
+                    time=float(s.status[1]) * pb.dt,
+                )
             pos[0] += k
             if observer is not None:
                 observer(s)
@@ -954,8 +1226,8 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
     transit = float(np.sum(ch.ds * np.sqrt(lin[link] / (kk[link] * ch.ds))))
     nspan = max(1, int(math.ceil(4.0 * transit / (block * pb.dt) - 1e-9)))
     advance(start)
-    blocks: list[tuple] = []     # per block: (t_end, u_bit_start, facc, uacc, vmin, vmax, acc)
-    hist: list[tuple[float, float, float]] = []   # per window: (t_end, ΔWOB, creep)
+    blocks: list[tuple] = []  # per block: (t_end, u_bit_start, facc, uacc, vmin, vmax, acc)
+    hist: list[tuple[float, float, float]] = []  # per window: (t_end, ΔWOB, creep)
     settled, drift = False, math.inf
     while True:
         ic[7], ic[8] = start, start + block
@@ -966,8 +1238,17 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
         s.acc[:3] = 0.0
         u_bit0 = s.U[n]
         advance(start + block)
-        blocks.append(((start + block) * pb.dt, u_bit0, s.facc.copy(), s.uacc.copy(),
-                       s.vmin.copy(), s.vmax.copy(), s.acc[:3].copy()))
+        blocks.append(
+            (
+                (start + block) * pb.dt,
+                u_bit0,
+                s.facc.copy(),
+                s.uacc.copy(),
+                s.vmin.copy(),
+                s.vmax.copy(),
+                s.acc[:3].copy(),
+            )
+        )
         if len(blocks) > nspan:
             blocks.pop(0)
         if len(blocks) == nspan:
@@ -983,8 +1264,11 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
             if j == len(hist) - 1:
                 drift = math.inf
             else:
-                drift = (dwob - dj) * creep / (rj - creep) if rj != creep else (
-                    0.0 if creep == 0.0 else math.inf)
+                drift = (
+                    (dwob - dj) * creep / (rj - creep)
+                    if rj != creep
+                    else (0.0 if creep == 0.0 else math.inf)
+                )
             tol = pb.steady_tol * max(abs(dwob), scale_min)
             if abs(creep) <= CREEP_TOL and abs(drift) <= tol:
                 settled = True
@@ -999,21 +1283,35 @@ def simulate(pb: Problem, backend: str = "numba", progress: Callable[[int], None
     s.acc[:3] = sum(b[6] for b in blocks)
     s.window = (start + block - len(blocks) * block, start + block)
     s.n_steps = start + block
-    s.steady = {"settled": settled, "creep": hist[-1][2] if hist else math.nan,
-                "drift": drift, "history": tuple(hist)}
+    s.steady = {
+        "settled": settled,
+        "creep": hist[-1][2] if hist else math.nan,
+        "drift": drift,
+        "history": tuple(hist),
+    }
     return s, _time.perf_counter() - t0
 
 
 # =========================================================================== front end
 def _drive_from_case(case: Any, opts: SolverOptions) -> Drive:
     op, osc, fl = case.operation, case.oscillator, case.fluid
-    return Drive(v_rop=op.rop, wob=op.wob, force_amplitude=osc.force_amplitude,
-                 frequency=osc.frequency, flow_velocity=fl.flow_velocity, mode=opts.mode,
-                 rock_stiffness=opts.rock_stiffness)
+    return Drive(
+        v_rop=op.rop,
+        wob=op.wob,
+        force_amplitude=osc.force_amplitude,
+        frequency=osc.frequency,
+        flow_velocity=fl.flow_velocity,
+        mode=opts.mode,
+        rock_stiffness=opts.rock_stiffness,
+    )
 
 
-def problem_from_case(case: Any, params: Mapping[str, Any] | WallFriction | None = None,
-                      options: SolverOptions | None = None, **kw: Any) -> Problem:
+def problem_from_case(
+    case: Any,
+    params: Mapping[str, Any] | WallFriction | None = None,
+    options: SolverOptions | None = None,
+    **kw: Any,
+) -> Problem:
     """Build the :class:`Problem` of a case (see :func:`run` for the arguments)."""
     opts = replace(options or SolverOptions(), **kw)
     if isinstance(params, WallFriction):
@@ -1026,26 +1324,51 @@ def problem_from_case(case: Any, params: Mapping[str, Any] | WallFriction | None
     contact = opts.contact or getattr(case.friction, "contact", "soft_string")
     osc = case.oscillator
     try:
-        chain = build_chain(case.well, case.string, case.fluid, num["ds"],
-                            tool_distance=osc.distance_from_bit, tool_stiffness=osc.stiffness)
+        chain = build_chain(
+            case.well,
+            case.string,
+            case.fluid,
+            num["ds"],
+            tool_distance=osc.distance_from_bit,
+            tool_stiffness=osc.stiffness,
+        )
     except ValueError as exc:
         raise CaseError(str(exc), key="oscillator.distance_from_bit", file=case.path) from None
-    return make_problem(chain, wf, _drive_from_case(case, opts), dt=num["dt"],
-                        cfl_safety=num["cfl_safety"], settle_time=num["settle_time"],
-                        averaging_cycles=num["averaging_cycles"],
-                        simulate_time=num["simulate_time"], contact=contact,
-                        records_per_period=opts.records_per_period, fast=opts.fast,
-                        check_every=opts.check_every, meta={"case": case.name},
-                        steady_tol=(getattr(case.numerics, "steady_tol", 0.01)
-                                    if opts.steady_tol == "case" else opts.steady_tol),
-                        max_settle_time=(getattr(case.numerics, "max_settle_time", 200.0)
-                                         if opts.max_settle_time is None
-                                         else opts.max_settle_time))
+    return make_problem(
+        chain,
+        wf,
+        _drive_from_case(case, opts),
+        dt=num["dt"],
+        cfl_safety=num["cfl_safety"],
+        settle_time=num["settle_time"],
+        averaging_cycles=num["averaging_cycles"],
+        simulate_time=num["simulate_time"],
+        contact=contact,
+        records_per_period=opts.records_per_period,
+        fast=opts.fast,
+        check_every=opts.check_every,
+        meta={"case": case.name},
+        steady_tol=(
+            getattr(case.numerics, "steady_tol", 0.01)
+            if opts.steady_tol == "case"
+            else opts.steady_tol
+        ),
+        max_settle_time=(
+            getattr(case.numerics, "max_settle_time", 200.0)
+            if opts.max_settle_time is None
+            else opts.max_settle_time
+        ),
+    )
 
 
-def run(case: Any, params: Mapping[str, Any] | WallFriction | None = None,
-        options: SolverOptions | None = None, *, progress: Callable[[int], None] | None = None,
-        **kw: Any):
+def run(
+    case: Any,
+    params: Mapping[str, Any] | WallFriction | None = None,
+    options: SolverOptions | None = None,
+    *,
+    progress: Callable[[int], None] | None = None,
+    **kw: Any,
+):
     """Simulate a case and return a :class:`~aotsim.wob.SimResult`.
 
     Parameters

@@ -96,12 +96,27 @@ class Section:
             raise ValueError(f"poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio!r}")
 
     @classmethod
-    def from_density(cls, *, length: float, od: float, id: float, density: float,
-                     youngs_modulus: float, **kw: Any) -> Section:
+    def from_density(
+        cls,
+        *,
+        length: float,
+        od: float,
+        id: float,
+        density: float,
+        youngs_modulus: float,
+        **kw: Any,
+    ) -> Section:
         """Section whose linear mass is ``density · A`` (plain pipe body, no tool joints)."""
         area = math.pi / 4.0 * (od**2 - id**2)
-        return cls(length=length, od=od, id=id, linear_mass=density * area,
-                   youngs_modulus=youngs_modulus, density=density, **kw)
+        return cls(
+            length=length,
+            od=od,
+            id=id,
+            linear_mass=density * area,
+            youngs_modulus=youngs_modulus,
+            density=density,
+            **kw,
+        )
 
     @property
     def area(self) -> float:
@@ -223,8 +238,9 @@ class DrillString:
         edges = total - np.cumsum([sec.length for sec in self.sections[:-1]])[::-1]
         return edges[(edges > 0) & (edges < total)]
 
-    def weight_integral(self, s: ArrayLike, fluid_density: float,
-                        length: float | None = None) -> FloatArray:
+    def weight_integral(
+        self, s: ArrayLike, fluid_density: float, length: float | None = None
+    ) -> FloatArray:
         """Buoyant weight [N] of the string between the hook and arc length ``s``: ∫₀ˢ q ds'.
 
         Exact for the piecewise-constant ``q`` (element weights across a
@@ -236,8 +252,9 @@ class DrillString:
         cum = np.r_[0.0, np.cumsum(q * np.diff(knots))]
         return np.interp(np.asarray(s, dtype=float), knots, cum)
 
-    def at(self, s: ArrayLike, fluid_density: float = 0.0,
-           length: float | None = None) -> StringNodes:
+    def at(
+        self, s: ArrayLike, fluid_density: float = 0.0, length: float | None = None
+    ) -> StringNodes:
         """Properties at arc lengths ``s`` measured from the hook.
 
         Parameters
@@ -258,8 +275,13 @@ class DrillString:
 
         ea, mass = pick(lambda c: c.ea), pick(lambda c: c.linear_mass)
         return StringNodes(
-            s=s_arr, section=idx, od=pick(lambda c: c.od), id=pick(lambda c: c.id),
-            area=pick(lambda c: c.area), linear_mass=mass, ea=ea,
+            s=s_arr,
+            section=idx,
+            od=pick(lambda c: c.od),
+            id=pick(lambda c: c.id),
+            area=pick(lambda c: c.area),
+            linear_mass=mass,
+            ea=ea,
             q=pick(lambda c: c.buoyant_weight(fluid_density)),
             wave_speed=np.sqrt(ea / mass),
         )

@@ -24,8 +24,16 @@ import numpy as np
 
 from aotsim.errors import CaseError
 
-RESULT_FIELDS = ("delta_wob_N", "vibration_length_m", "hookload_pre_N", "hookload_avg_N",
-                 "friction_pre_N", "friction_avg_N", "wob_N", "elapsed_s")
+RESULT_FIELDS = (
+    "delta_wob_N",
+    "vibration_length_m",
+    "hookload_pre_N",
+    "hookload_avg_N",
+    "friction_pre_N",
+    "friction_avg_N",
+    "wob_N",
+    "elapsed_s",
+)
 
 
 @dataclass(frozen=True)
@@ -98,9 +106,14 @@ def grid(varies: Sequence[Vary]) -> list[dict[str, float]]:
     return [dict(zip(keys, combo)) for combo in itertools.product(*(v.values for v in varies))]
 
 
-def run_point(case: Any, overrides: Mapping[str, float], pset: Mapping[str, Any] | None,
-              fluid: str | None = None, options: Mapping[str, Any] | None = None) -> dict:
-    """Run one point: the case with ``overrides`` (and its ``[fluids.FLUID]``), one parameter set."""
+def run_point(
+    case: Any,
+    overrides: Mapping[str, float],
+    pset: Mapping[str, Any] | None,
+    fluid: str | None = None,
+    options: Mapping[str, Any] | None = None,
+) -> dict:
+    """Run one point: the case with ``overrides`` (and ``[fluids.FLUID]``), one parameter set."""
     from aotsim.solver import run
 
     c = case.for_fluid(fluid) if fluid else case
@@ -129,10 +142,16 @@ class Task:
         return (self.label, *(f"{self.overrides[k]!r}" for k in sorted(self.overrides)))
 
 
-def execute(case: Any, tasks: Sequence[Task], *, workers: int | None = None,
-            scheduler: str | None = None, options: Mapping[str, Any] | None = None,
-            on_result: Callable[[Task, dict], None] | None = None,
-            progress: bool = False) -> dict[int, dict]:
+def execute(
+    case: Any,
+    tasks: Sequence[Task],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    options: Mapping[str, Any] | None = None,
+    on_result: Callable[[Task, dict], None] | None = None,
+    progress: bool = False,
+) -> dict[int, dict]:
     """Run ``tasks``; serially when ``workers == 0``, else on Dask distributed.
 
     Parameters
@@ -162,14 +181,29 @@ def execute(case: Any, tasks: Sequence[Task], *, workers: int | None = None,
         import os
 
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
     client = Client(scheduler or cluster)
     try:
         case_f = client.scatter(case, broadcast=True)
-        futs = {client.submit(run_point, case_f, dict(t.overrides), t.pset, t.fluid,
-                              dict(options or {}), key=f"point-{t.index}-{time.time_ns()}",
-                              pure=False): t for t in tasks}
+        futs = {
+            client.submit(
+                run_point,
+                case_f,
+                dict(t.overrides),
+                t.pset,
+                t.fluid,
+                dict(options or {}),
+                key=f"point-{t.index}-{time.time_ns()}",
+                pure=False,
+            ): t
+            for t in tasks
+        }
         for fut in as_completed(futs):
             t = futs[fut]
             r = fut.result()
@@ -212,9 +246,11 @@ class CsvSink:
             with open(self.path, newline="", encoding="utf-8") as fh:
                 rows = list(csv.DictReader(fh))
             if rows and list(rows[0].keys()) != self.columns:
-                raise CaseError(f"{self.path}: columns {list(rows[0])} do not match this sweep "
-                                f"({self.columns}); use another --out or drop --resume",
-                                key="--resume")
+                raise CaseError(
+                    f"{self.path}: columns {list(rows[0])} do not match this sweep "
+                    f"({self.columns}); use another --out or drop --resume",
+                    key="--resume",
+                )
             for r in rows:
                 key = (r["combo"], *(repr(float(r[k])) for k in sorted(keys)))
                 self.done[key] = r
@@ -227,17 +263,29 @@ class CsvSink:
                 csv.writer(fh).writerow(self.columns)
 
     def write(self, task: Task, result: Mapping[str, Any]) -> None:
-        row = [task.index, task.label, *(repr(task.overrides[k]) for k in self._keys),
-               *(repr(result[k]) if result[k] is not None else "" for k in RESULT_FIELDS)]
+        row = [
+            task.index,
+            task.label,
+            *(repr(task.overrides[k]) for k in self._keys),
+            *(repr(result[k]) if result[k] is not None else "" for k in RESULT_FIELDS),
+        ]
         with open(self.path, "a", newline="", encoding="utf-8") as fh:
             csv.writer(fh).writerow(row)
             fh.flush()
 
 
-def sweep(case: Any, varies: Sequence[Vary], psets: Mapping[str, Mapping[str, Any] | None], *,
-          workers: int | None = None, scheduler: str | None = None,
-          out: str | Path | None = None, resume: bool = False,
-          options: Mapping[str, Any] | None = None, progress: bool = False) -> "SweepResult":
+def sweep(
+    case: Any,
+    varies: Sequence[Vary],
+    psets: Mapping[str, Mapping[str, Any] | None],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    out: str | Path | None = None,
+    resume: bool = False,
+    options: Mapping[str, Any] | None = None,
+    progress: bool = False,
+) -> "SweepResult":
     """Run the grid of ``varies`` for every parameter set in ``psets`` (label → set).
 
     A label ``STEEL/FLUID/ROCK`` runs with the case's ``[fluids.FLUID]`` table when it has one.
@@ -252,8 +300,15 @@ def sweep(case: Any, varies: Sequence[Vary], psets: Mapping[str, Mapping[str, An
     sink = CsvSink(out, keys, resume) if out else None
     todo = [t for t in tasks if sink is None or t.key() not in sink.done]
     t0 = time.perf_counter()
-    fresh = execute(case, todo, workers=workers, scheduler=scheduler, options=options,
-                    on_result=sink.write if sink else None, progress=progress)
+    fresh = execute(
+        case,
+        todo,
+        workers=workers,
+        scheduler=scheduler,
+        options=options,
+        on_result=sink.write if sink else None,
+        progress=progress,
+    )
     rows = []
     for t in tasks:
         if t.index in fresh:
@@ -262,9 +317,14 @@ def sweep(case: Any, varies: Sequence[Vary], psets: Mapping[str, Mapping[str, An
             old = sink.done[t.key()]
             r = {k: (float(old[k]) if old[k] != "" else None) for k in RESULT_FIELDS}
         rows.append({"index": t.index, "combo": t.label, **t.overrides, **r})
-    return SweepResult(case=getattr(case, "name", "case"), varies=tuple(varies),
-                       rows=tuple(rows), skipped=len(tasks) - len(todo),
-                       elapsed_s=time.perf_counter() - t0, out=str(out) if out else None)
+    return SweepResult(
+        case=getattr(case, "name", "case"),
+        varies=tuple(varies),
+        rows=tuple(rows),
+        skipped=len(tasks) - len(todo),
+        elapsed_s=time.perf_counter() - t0,
+        out=str(out) if out else None,
+    )
 
 
 @dataclass(frozen=True)
@@ -283,15 +343,23 @@ class SweepResult:
         out: dict[str, dict] = {}
         for r in self.rows:
             cur = out.get(r["combo"])
-            if r["delta_wob_N"] is not None and (cur is None or r["delta_wob_N"] > cur["delta_wob_N"]):
+            if r["delta_wob_N"] is not None and (
+                cur is None or r["delta_wob_N"] > cur["delta_wob_N"]
+            ):
                 out[r["combo"]] = r
         return out
 
     def to_dict(self) -> dict[str, Any]:
-        return {"case": self.case, "vary": [v.to_dict() for v in self.varies],
-                "rows": [dict(r) for r in self.rows], "points": len(self.rows),
-                "skipped": self.skipped, "elapsed_s": self.elapsed_s, "out": self.out,
-                "best": self.best()}
+        return {
+            "case": self.case,
+            "vary": [v.to_dict() for v in self.varies],
+            "rows": [dict(r) for r in self.rows],
+            "points": len(self.rows),
+            "skipped": self.skipped,
+            "elapsed_s": self.elapsed_s,
+            "out": self.out,
+            "best": self.best(),
+        }
 
 
 def plot_sweep(result: SweepResult, out_dir: str | Path) -> list[Path]:
@@ -329,8 +397,12 @@ def plot_sweep(result: SweepResult, out_dir: str | Path) -> list[Path]:
             for gk, g in groups.items():
                 g = sorted(g, key=lambda r: r[k0])
                 lbl = ", ".join(f"{k.split('.')[-1]}={v:g}" for k, v in zip(others, gk)) or None
-                ax.plot([r[k0] for r in g], [(r["delta_wob_N"] or math.nan) / 1e3 for r in g],
-                        "o-", label=lbl)
+                ax.plot(
+                    [r[k0] for r in g],
+                    [(r["delta_wob_N"] or math.nan) / 1e3 for r in g],
+                    "o-",
+                    label=lbl,
+                )
             ax.set_xlabel(_label(result.varies[0]))
             ax.set_ylabel("ΔWOB [kN]")
             if others:
@@ -355,4 +427,3 @@ def _edges(v: Sequence[float]) -> np.ndarray:
 
 def _label(v: Vary) -> str:
     return f"{v.key} [{v.unit}]" if v.unit else v.key
-

@@ -239,7 +239,8 @@ def read_csv_table(
                     f"expected a number, got {cell!r}", key=spec.name, file=path, line=n
                 ) from None
             if not math.isfinite(values[k]):
-                raise CaseError(f"value must be finite, got {cell!r}", key=spec.name,
-                                file=path, line=n)
+                raise CaseError(
+                    f"value must be finite, got {cell!r}", key=spec.name, file=path, line=n
+                )
         data[spec.name] = values * factor
     return data, lines

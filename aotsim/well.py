@@ -183,8 +183,9 @@ class Well:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Well):
             return NotImplemented
-        return all(np.array_equal(getattr(self, k), getattr(other, k))
-                   for k in self.__dataclass_fields__)
+        return all(
+            np.array_equal(getattr(self, k), getattr(other, k)) for k in self.__dataclass_fields__
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
@@ -272,13 +273,18 @@ class Well:
         second = (second_kickoff_depth, second_build_rate, second_target_inclination)
         if any(v is not None for v in second):
             if any(v is None for v in second):
-                raise bad("second_kickoff_depth", "give all of second_kickoff_depth, "
-                          "second_build_rate and second_target_inclination, or none")
+                raise bad(
+                    "second_kickoff_depth",
+                    "give all of second_kickoff_depth, "
+                    "second_build_rate and second_target_inclination, or none",
+                )
             kop2, rate2, target2 = second
             eob1 = kickoff_depth + target_inclination / build_rate
             if not eob1 <= kop2 < total_depth:  # type: ignore[operator]
-                raise bad("second_kickoff_depth", f"must be in [end of first build "
-                          f"{eob1:g} m, total_depth), got {kop2:g} m")
+                raise bad(
+                    "second_kickoff_depth",
+                    f"must be in [end of first build {eob1:g} m, total_depth), got {kop2:g} m",
+                )
             if not abs(rate2) > 0 or not 0 <= target2 <= np.pi:  # type: ignore[operator]
                 raise bad("second_build_rate", "needs a non-zero rate and a target in [0, 180] deg")
             curves.append((kop2, abs(rate2), target2))  # type: ignore[arg-type]
@@ -300,8 +306,14 @@ class Well:
             inc.append(inc[-1])
         md_a, keep = np.unique(np.asarray(md), return_index=True)
         inc_a = np.asarray(inc)[keep]
-        return cls.from_stations(md_a, inc_a, np.full(md_a.size, azimuth),
-                                 hole_diameter=hole_diameter, name=name, source="sections")
+        return cls.from_stations(
+            md_a,
+            inc_a,
+            np.full(md_a.size, azimuth),
+            hole_diameter=hole_diameter,
+            name=name,
+            source="sections",
+        )
 
     @classmethod
     def from_survey_csv(
@@ -333,14 +345,28 @@ class Well:
             raise CaseError("a survey needs at least two stations", file=path)
         for k in range(md.size):
             if md[k] < 0 or (k > 0 and md[k] <= md[k - 1]):
-                raise CaseError(f"md must be >= 0 and strictly increasing, got {md[k]:g} m",
-                                key="md", file=path, line=int(lines[k]))
+                raise CaseError(
+                    f"md must be >= 0 and strictly increasing, got {md[k]:g} m",
+                    key="md",
+                    file=path,
+                    line=int(lines[k]),
+                )
             if not -1e-9 <= inc[k] <= np.pi + 1e-9:
-                raise CaseError(f"inc must be within [0, 180] deg, got {np.degrees(inc[k]):g} deg",
-                                key="inc", file=path, line=int(lines[k]))
+                raise CaseError(
+                    f"inc must be within [0, 180] deg, got {np.degrees(inc[k]):g} deg",
+                    key="inc",
+                    file=path,
+                    line=int(lines[k]),
+                )
         try:
-            return cls.from_stations(md, np.clip(inc, 0.0, np.pi), azi,
-                                     hole_diameter=hole_diameter, name=name, source=str(path))
+            return cls.from_stations(
+                md,
+                np.clip(inc, 0.0, np.pi),
+                azi,
+                hole_diameter=hole_diameter,
+                name=name,
+                source=str(path),
+            )
         except CaseError as exc:
             raise exc.with_context(file=path) from None
 
@@ -377,7 +403,7 @@ class Well:
         ca, sa = np.cos(a)[:, None], np.sin(a)[:, None]
         t = ca * t1 + sa * nrm
         dt = kappa[:, None] * (-sa * t1 + ca * nrm)
-        f1 = sig * np.sinc(a / np.pi)                      # sin(a)/κ
+        f1 = sig * np.sinc(a / np.pi)  # sin(a)/κ
         f2 = sig * (a / 2.0) * np.sinc(a / (2 * np.pi)) ** 2  # (1 - cos a)/κ
         pos = posa[i] + f1[:, None] * t1 + f2[:, None] * nrm
         horiz = np.hypot(t[:, 0], t[:, 1])
@@ -393,11 +419,22 @@ class Well:
         e_ph = np.stack([-np.sin(azi), np.cos(azi), np.zeros_like(azi)], axis=1)
         dinc = np.einsum("ij,ij->i", dt, e_th)
         sin_inc = np.sin(inc)
-        dazi = np.where(sin_inc > _TINY,
-                        np.einsum("ij,ij->i", dt, e_ph) / np.where(sin_inc > _TINY, sin_inc, 1.0),
-                        0.0)
-        return {"s": s_arr, "inc": inc, "azi": azi, "curvature": kappa, "dinc_ds": dinc,
-                "dazi_ds": dazi, "tvd": pos[:, 2], "north": pos[:, 0], "east": pos[:, 1]}
+        dazi = np.where(
+            sin_inc > _TINY,
+            np.einsum("ij,ij->i", dt, e_ph) / np.where(sin_inc > _TINY, sin_inc, 1.0),
+            0.0,
+        )
+        return {
+            "s": s_arr,
+            "inc": inc,
+            "azi": azi,
+            "curvature": kappa,
+            "dinc_ds": dinc,
+            "dazi_ds": dazi,
+            "tvd": pos[:, 2],
+            "north": pos[:, 0],
+            "east": pos[:, 1],
+        }
 
     def _pick(self, s: ArrayLike, key: str) -> Any:
         out = self._evaluate(s)[key]
@@ -452,7 +489,8 @@ class Well:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (lists for arrays), SI units."""
-        out: dict[str, Any] = {k: getattr(self, k).tolist()
-                               for k in ("md", "inc", "azi", "tvd", "north", "east")}
+        out: dict[str, Any] = {
+            k: getattr(self, k).tolist() for k in ("md", "inc", "azi", "tvd", "north", "east")
+        }
         out.update(hole_diameter=self.hole_diameter, name=self.name, source=self.source)
         return out

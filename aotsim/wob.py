@@ -38,8 +38,9 @@ def delta_wob(f_pre: np.ndarray, f_avg: np.ndarray) -> float:
     return float(np.sum(np.asarray(f_pre) - np.asarray(f_avg)))
 
 
-def vibration_length(f_pre: np.ndarray, f_avg: np.ndarray, node_length: np.ndarray,
-                     drop: float = 0.01) -> float:
+def vibration_length(
+    f_pre: np.ndarray, f_avg: np.ndarray, node_length: np.ndarray, drop: float = 0.01
+) -> float:
     """String length [m] where the mean friction fell by more than ``drop`` (relative)."""
     f_pre = np.asarray(f_pre)
     live = f_pre > 1e-12 * max(float(np.max(np.abs(f_pre))), 1e-300)
@@ -141,8 +142,19 @@ class SimResult:
             "window_s": list(self.window),
         }
         if arrays:
-            for k in ("s", "node_length", "friction_pre", "friction_avg", "normal", "v_min",
-                      "v_max", "s_link", "tension_pre", "tension_avg", "t"):
+            for k in (
+                "s",
+                "node_length",
+                "friction_pre",
+                "friction_avg",
+                "normal",
+                "v_min",
+                "v_max",
+                "s_link",
+                "tension_pre",
+                "tension_avg",
+                "t",
+            ):
                 out[k] = np.asarray(getattr(self, k)).tolist()
             out["signals"] = {k: v.tolist() for k, v in self.signals.items()}
         return out
@@ -173,15 +185,17 @@ class SimResult:
         ax[1].set_ylabel("wall friction [N/m]")
         ax[1].set_xlabel("arc length from hook s [m]")
         ax[1].legend()
-        fig.suptitle(f"ΔWOB = {self.delta_wob / 1e3:.2f} kN, vibration length "
-                     f"{self.vibration_length:.0f} m")
+        fig.suptitle(
+            f"ΔWOB = {self.delta_wob / 1e3:.2f} kN, vibration length {self.vibration_length:.0f} m"
+        )
         fig.tight_layout()
         paths.append(d / "profiles.png")
         fig.savefig(paths[-1], dpi=110)
         plt.close(fig)
         fig, ax = plt.subplots(figsize=(8, 4))
-        ax.fill_between(self.s, self.v_min * 1e3, self.v_max * 1e3, alpha=0.5,
-                        label="min..max over the window")
+        ax.fill_between(
+            self.s, self.v_min * 1e3, self.v_max * 1e3, alpha=0.5, label="min..max over the window"
+        )
         ax.set_xlabel("arc length from hook s [m]")
         ax.set_ylabel("axial velocity [mm/s]")
         ax.legend()
@@ -218,31 +232,57 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
     tension_avg = ch.k_right[:-1] * np.diff(u_avg)
     window = getattr(state, "window", None) or pb.window
     n_steps = getattr(state, "n_steps", 0) or pb.n_steps
-    rec = state.rec[:(n_steps - 1) // pb.record_every + 1]
+    rec = state.rec[: (n_steps - 1) // pb.record_every + 1]
     steady = getattr(state, "steady", None) or {}
     notes = list(wf.notes)
     if steady.get("settled") is False:
-        notes.append(f"not steady by max_settle_time: the bit still creeps at "
-                     f"{steady['creep']:+.1%} of ROP; ΔWOB may still change by about "
-                     f"{steady['drift']:.3g} N")
+        notes.append(
+            f"not steady by max_settle_time: the bit still creeps at "
+            f"{steady['creep']:+.1%} of ROP; ΔWOB may still change by about "
+            f"{steady['drift']:.3g} N"
+        )
     sig = {name: rec[:, k].copy() for k, name in enumerate(RECORD_FIELDS) if name != "t"}
     period = 1.0 / dr.frequency
     s_link = 0.5 * (ch.s[1:] + ch.s[:-1])
     return SimResult(
         delta_wob=delta_wob(f_pre, f_avg),
         vibration_length=vibration_length(f_pre, f_avg, ch.length),
-        hookload_pre=float(st.hookload), hookload_avg=float(state.acc[1] / nw), wob_pre=dr.wob,
-        wob_avg=float(state.acc[2] / nw), friction_pre_total=float(f_pre.sum()),
-        friction_avg_total=float(f_avg.sum()), t=rec[:, 0].copy(), signals=sig, s=ch.s.copy(),
-        node_length=ch.length.copy(), friction_pre=f_pre.copy(), friction_avg=f_avg,
-        normal=st.normal.copy(), v_min=state.vmin.copy(), v_max=state.vmax.copy(),
-        s_link=s_link, tension_pre=st.tension.copy(), tension_avg=tension_avg,
-        u_final=state.U[1:ch.n + 1].copy(), v_final=state.v.copy(), dt=pb.dt,
-        dt_max=pb.dt_max, stability_limit=pb.limit, ds=ch.ds, steps=n_steps, nodes=ch.n,
+        hookload_pre=float(st.hookload),
+        hookload_avg=float(state.acc[1] / nw),
+        wob_pre=dr.wob,
+        wob_avg=float(state.acc[2] / nw),
+        friction_pre_total=float(f_pre.sum()),
+        friction_avg_total=float(f_avg.sum()),
+        t=rec[:, 0].copy(),
+        signals=sig,
+        s=ch.s.copy(),
+        node_length=ch.length.copy(),
+        friction_pre=f_pre.copy(),
+        friction_avg=f_avg,
+        normal=st.normal.copy(),
+        v_min=state.vmin.copy(),
+        v_max=state.vmax.copy(),
+        s_link=s_link,
+        tension_pre=st.tension.copy(),
+        tension_avg=tension_avg,
+        u_final=state.U[1 : ch.n + 1].copy(),
+        v_final=state.v.copy(),
+        dt=pb.dt,
+        dt_max=pb.dt_max,
+        stability_limit=pb.limit,
+        ds=ch.ds,
+        steps=n_steps,
+        nodes=ch.n,
         window=(window[0] * pb.dt, window[1] * pb.dt),
-        cycles=int(round((window[1] - window[0]) * pb.dt / period)), elapsed=elapsed,
-        friction_model=wf.model, params_source=wf.source, mode=dr.mode,
-        tool_balance_residual=float(state.acc[3]), notes=tuple(notes),
-        settled=steady.get("settled"), creep=float(steady.get("creep", float("nan"))),
+        cycles=int(round((window[1] - window[0]) * pb.dt / period)),
+        elapsed=elapsed,
+        friction_model=wf.model,
+        params_source=wf.source,
+        mode=dr.mode,
+        tool_balance_residual=float(state.acc[3]),
+        notes=tuple(notes),
+        settled=steady.get("settled"),
+        creep=float(steady.get("creep", float("nan"))),
         drift=float(steady.get("drift", float("nan"))),
-        settle_history=tuple(steady.get("history", ())))
+        settle_history=tuple(steady.get("history", ())),
+    )

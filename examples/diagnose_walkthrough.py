@@ -35,9 +35,14 @@ STAGES_MM_S = (0.1, 0.2, 0.4, 0.8, 1.5, 3.0, 6.0)
 def main(out: Path) -> dict[str, str]:
     warnings.simplefilter("ignore", RuntimeWarning)
     out.mkdir(parents=True, exist_ok=True)
-    log = synth.tribometer("stribeck+viscous", TRUTH, velocities_mm_s=STAGES_MM_S,
-                           stage_duration=50, seed=7, meta={"steel": "S135", "fluid": "WBM",
-                                                            "rock": "sandstone"})
+    log = synth.tribometer(
+        "stribeck+viscous",
+        TRUTH,
+        velocities_mm_s=STAGES_MM_S,
+        stage_duration=50,
+        seed=7,
+        meta={"steel": "S135", "fluid": "WBM", "rock": "sandstone"},
+    )
     path = synth.write(log, out / "tribometer.csv")
     logs = [read_log(path)]  # exactly what `aotfit diagnose tribometer.csv` reads
 

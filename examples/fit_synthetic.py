@@ -9,8 +9,13 @@ from aotfit.summary import format_fit
 
 TRUTH = {"mu_c": 0.21, "mu_s": 0.29, "v_s": 1.1e-3, "delta": 1.0, "c_v": 60.0}
 
-log = synth.tribometer("stribeck+viscous", TRUTH, seed=7, stage_duration=30.0,
-                       meta={"steel": "G105", "fluid": "OBM", "rock": "shale", "replicate": 1})
+log = synth.tribometer(
+    "stribeck+viscous",
+    TRUTH,
+    seed=7,
+    stage_duration=30.0,
+    meta={"steel": "G105", "fluid": "OBM", "rock": "shale", "replicate": 1},
+)
 result = fit("stribeck+viscous", [log], seed=0)
 print(format_fit(result.to_dict()))
 print()

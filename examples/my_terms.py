@@ -19,8 +19,11 @@ def quadratic_drag(ctx, p):
 QUADRATIC_DRAG = Term(
     name="quadratic_drag",
     role="additive",
-    params=(ParamSpec("c_q", "N·s²/m²", 0.0, 0.0, 1e7, force_scaled=True,
-                      doc="quadratic drag coefficient"),),
+    params=(
+        ParamSpec(
+            "c_q", "N·s²/m²", 0.0, 0.0, 1e7, force_scaled=True, doc="quadratic drag coefficient"
+        ),
+    ),
     reference=quadratic_drag,
     summary="F -> F + c_q·v·|v|",
     doc="Hydrodynamic drag growing with the square of the sliding speed.",

@@ -27,8 +27,11 @@ def sqrt_viscous_ref(ctx, p):
 SQRT_VISCOUS = Term(
     name="sqrt_viscous",
     role="additive",
-    params=(ParamSpec("c_h", "N·(s/m)^½", 0.0, 0.0, 1e3, force_scaled=True,
-                      doc="hydrodynamic coefficient"),),
+    params=(
+        ParamSpec(
+            "c_h", "N·(s/m)^½", 0.0, 0.0, 1e3, force_scaled=True, doc="hydrodynamic coefficient"
+        ),
+    ),
     reference=sqrt_viscous_ref,
     summary="F -> F + c_h·sgn(v)·√|v|",
     doc="Elastohydrodynamic film friction growing with the square root of the speed.",

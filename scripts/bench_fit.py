@@ -50,8 +50,9 @@ def _odeint_dahl(p, t, v, normal):
     return odeint(rhs, [lvl * np.sign(v[0])], t, hmax=(t[1] - t[0]), mxstep=50000)[:, 0]
 
 
-def _straightforward(model_fn, log_args, y, lower, upper, logscale, n_particles, iters, seed,
-                     sample_iters=None):
+def _straightforward(
+    model_fn, log_args, y, lower, upper, logscale, n_particles, iters, seed, sample_iters=None
+):
     """PSO with a Python loop over particles, then lmfit on the same plain model."""
     import lmfit
     from pyswarms.single import GlobalBestPSO
@@ -75,10 +76,14 @@ def _straightforward(model_fn, log_args, y, lower, upper, logscale, n_particles,
         return out
 
     np.random.seed(seed)
-    opt = GlobalBestPSO(n_particles=n_particles, dimensions=len(lower),
-                        options={"c1": 1.49, "c2": 1.49, "w": 0.72},
-                        bounds=(np.zeros(len(lower)), np.ones(len(lower))),
-                        ftol=1e-6, ftol_iter=15)  # the same stopping rule as aotfit's swarm
+    opt = GlobalBestPSO(
+        n_particles=n_particles,
+        dimensions=len(lower),
+        options={"c1": 1.49, "c2": 1.49, "w": 0.72},
+        bounds=(np.zeros(len(lower)), np.ones(len(lower))),
+        ftol=1e-6,
+        ftol_iter=15,
+    )  # the same stopping rule as aotfit's swarm
     t0 = time.perf_counter()
     run_iters = sample_iters or iters
     _, best = opt.optimize(objective, iters=run_iters, verbose=False)
@@ -90,9 +95,14 @@ def _straightforward(model_fn, log_args, y, lower, upper, logscale, n_particles,
     for i, x in enumerate(to_p(best)):
         params.add(f"p{i}", value=float(x), min=float(lower[i]), max=float(upper[i]))
     t1 = time.perf_counter()
-    res = lmfit.minimize(lambda ps: model_fn(np.array([ps[f"p{i}"].value for i in range(len(lower))]),
-                                             *log_args) - y,
-                         params, method="least_squares", max_nfev=20 if projected else None)
+    res = lmfit.minimize(
+        lambda ps: (
+            model_fn(np.array([ps[f"p{i}"].value for i in range(len(lower))]), *log_args) - y
+        ),
+        params,
+        method="least_squares",
+        max_nfev=20 if projected else None,
+    )
     t_lsq = time.perf_counter() - t1
     return t_pso + t_lsq, calls["n"], res.nfev, projected
 
@@ -115,13 +125,26 @@ def _bench(name, spec, log, budget_iters, full, model_fn, args, logscale, sample
     lower, upper = model.bounds()
     n_particles = res.options["pso_particles"]
     t_plain, n_plain, _, projected = _straightforward(
-        model_fn, args, data.y, lower, upper, logscale, n_particles, budget_iters, 0,
-        None if full else sample_iters)
+        model_fn,
+        args,
+        data.y,
+        lower,
+        upper,
+        logscale,
+        n_particles,
+        budget_iters,
+        0,
+        None if full else sample_iters,
+    )
     tag = " (projected from a sample of the swarm iterations; --full runs it)" if projected else ""
-    print(f"({name}) {spec} on {log.n_rows} rows: pso+lsq {t_ours:.2f} s, "
-          f"{res.nfev} model evaluations, rmse {res.metrics['rmse']:.4g}")
-    print(f"     swarm evaluation: {evals_per_s:,.0f} model evaluations/s "
-          f"({evals_per_s * log.n_rows / 1e6:,.1f} M samples/s)")
+    print(
+        f"({name}) {spec} on {log.n_rows} rows: pso+lsq {t_ours:.2f} s, "
+        f"{res.nfev} model evaluations, rmse {res.metrics['rmse']:.4g}"
+    )
+    print(
+        f"     swarm evaluation: {evals_per_s:,.0f} model evaluations/s "
+        f"({evals_per_s * log.n_rows / 1e6:,.1f} M samples/s)"
+    )
     print(f"     straightforward: {t_plain:.2f} s{tag}; ratio {t_plain / t_ours:.1f}x")
     return t_ours, t_plain
 
@@ -130,8 +153,9 @@ def _cli_startup():
     from aotfit import synth
 
     tmp = Path(tempfile.mkdtemp())
-    log = synth.tribometer("stribeck", dict(mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0), seed=0,
-                           stage_duration=5.0)
+    log = synth.tribometer(
+        "stribeck", dict(mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0), seed=0, stage_duration=5.0
+    )
     path = synth.write(log, tmp / "small.csv")
     for cache in (ROOT / "aotfit").rglob("__pycache__"):
         for f in cache.glob("*.nb[ic]"):
@@ -140,12 +164,17 @@ def _cli_startup():
     times = []
     for _ in range(2):
         t0 = time.perf_counter()
-        subprocess.run([exe, "fit", str(path), "--model", "stribeck", "--no-db", "--json"],
-                       check=True, capture_output=True)
+        subprocess.run(
+            [exe, "fit", str(path), "--model", "stribeck", "--no-db", "--json"],
+            check=True,
+            capture_output=True,
+        )
         times.append(time.perf_counter() - t0)
-    print(f"(c) CLI `aotfit fit` of a {log.n_rows}-row log: first run {times[0]:.2f} s "
-          f"(compiles, fills the numba cache), second {times[1]:.2f} s; ratio "
-          f"{times[0] / times[1]:.1f}x")
+    print(
+        f"(c) CLI `aotfit fit` of a {log.n_rows}-row log: first run {times[0]:.2f} s "
+        f"(compiles, fills the numba cache), second {times[1]:.2f} s; ratio "
+        f"{times[0] / times[1]:.1f}x"
+    )
     shutil.rmtree(tmp)
 
 
@@ -157,11 +186,29 @@ def main() -> None:
 
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}; one run, side by side")
     tri = synth.tribometer("stribeck", dict(mu_c=0.22, mu_s=0.31, v_s=0.9e-3, delta=1.1), seed=1)
-    _bench("a", "stribeck", tri, 100, args.full, _numpy_stribeck, (tri.v, tri.normal),
-           np.array([False, False, True, False]), None)
+    _bench(
+        "a",
+        "stribeck",
+        tri,
+        100,
+        args.full,
+        _numpy_stribeck,
+        (tri.v, tri.normal),
+        np.array([False, False, True, False]),
+        None,
+    )
     sh = synth.shaker("dahl", dict(mu_c=0.22, sigma0=1.6e5, alpha=1.0), seed=2)
-    _bench("b", "dahl", sh, 100, args.full, _odeint_dahl, (sh.t, sh.v, sh.normal),
-           np.array([False, True, False]), 2)
+    _bench(
+        "b",
+        "dahl",
+        sh,
+        100,
+        args.full,
+        _odeint_dahl,
+        (sh.t, sh.v, sh.normal),
+        np.array([False, True, False]),
+        2,
+    )
     _cli_startup()
 
 

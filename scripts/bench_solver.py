@@ -28,10 +28,10 @@ from aotsim.friction import WallFriction  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASE = os.path.join(ROOT, "datasets", "wells", "jhw-x.toml")
 
-STRIBECK = WallFriction(model="stribeck", mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0,
-                        source="bench")
-DAHL = WallFriction(model="stribeck+dahl", mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0,
-                    sigma0_per_n=2e3, source="bench")
+STRIBECK = WallFriction(model="stribeck", mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0, source="bench")
+DAHL = WallFriction(
+    model="stribeck+dahl", mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0, sigma0_per_n=2e3, source="bench"
+)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -48,8 +48,29 @@ def _time_kernel(pb, steps: int, backend: str = "numba", repeats: int = 3) -> fl
     """Best ns per node-update over ``repeats`` runs of ``steps`` steps."""
     consts, sc, ic, st = solver._arrays(pb)
     fn = solver._kernel if backend == "numba" else solver._numpy_steps
-    args = lambda n0, k: (st.U, st.Ub, st.v, st.fs, st.dv, st.g, *consts, sc, ic, n0, k,  # noqa
-                          st.rec, st.facc, st.uacc, st.vmin, st.vmax, st.acc, st.status)
+
+    def args(n0, k):
+        return (
+            st.U,
+            st.Ub,
+            st.v,
+            st.fs,
+            st.dv,
+            st.g,
+            *consts,
+            sc,
+            ic,
+            n0,
+            k,  # noqa
+            st.rec,
+            st.facc,
+            st.uacc,
+            st.vmin,
+            st.vmax,
+            st.acc,
+            st.status,
+        )
+
     fn(*args(0, 2))  # compile / warm up
     best = np.inf
     for r in range(repeats):
@@ -85,14 +106,22 @@ def main() -> None:
     ns_bare = best / (a.steps * n) * 1e9
     print(f"JHW-X: {n} nodes, dt = {pb_s.dt:.4g} s, {a.steps} steps per timing (best of 3)")
     print(f"  bare wave stencil (floor)          {ns_bare:7.2f} ns/node-update")
-    print(f"  solver, stribeck (stick/slip)      {ns_str:7.2f} ns/node-update "
-          f"({ns_str / ns_bare:.1f}x bare)")
-    print(f"  solver, stribeck, averaging on     {ns_str_win:7.2f} ns/node-update "
-          f"({ns_str_win / ns_bare:.1f}x bare)")
-    print(f"  solver, stribeck + dahl            {ns_dahl:7.2f} ns/node-update "
-          f"({ns_dahl / ns_bare:.1f}x bare)")
-    print(f"  numpy time loop, stribeck          {ns_np:7.2f} ns/node-update "
-          f"({ns_np / ns_str:.1f}x the kernel)")
+    print(
+        f"  solver, stribeck (stick/slip)      {ns_str:7.2f} ns/node-update "
+        f"({ns_str / ns_bare:.1f}x bare)"
+    )
+    print(
+        f"  solver, stribeck, averaging on     {ns_str_win:7.2f} ns/node-update "
+        f"({ns_str_win / ns_bare:.1f}x bare)"
+    )
+    print(
+        f"  solver, stribeck + dahl            {ns_dahl:7.2f} ns/node-update "
+        f"({ns_dahl / ns_bare:.1f}x bare)"
+    )
+    print(
+        f"  numpy time loop, stribeck          {ns_np:7.2f} ns/node-update "
+        f"({ns_np / ns_str:.1f}x the kernel)"
+    )
     ok = ns_str <= 2.0 and ns_str <= 5.0 * ns_bare
     print(f"target (stribeck <= 2 ns and <= 5x bare): {'met' if ok else 'NOT met'}")
 

@@ -48,15 +48,18 @@ def fit_all(logs_dir: Path, db_path: Path, seed: int) -> list[dict]:
             groups[(log.combo, kind)].append(log)
     rows = []
     with Database(db_path) as db:
-        for (combo, kind), logs in sorted(groups.items(), key=lambda kv: (kv[0][1] != "shaker",
-                                                                          kv[0][0])):
+        for (combo, kind), logs in sorted(
+            groups.items(), key=lambda kv: (kv[0][1] != "shaker", kv[0][0])
+        ):
             spec = "stribeck" if kind == "tribometer" else "dahl"
             res = fit(spec, logs, seed=seed, progress=sys.stderr.isatty())
             doc = res.to_dict()
             fit_id = db.record_fit(doc, [lg.describe() | {"meta": dict(lg.meta)} for lg in logs])
             rows.append({"id": fit_id, "combo": combo, "kind": kind, "doc": doc})
-            _say(f"  fitted {spec:<9} {combo:<22} {len(logs)} {kind} logs "
-                 f"rmse {res.metrics['rmse']:.3f} N  ({res.elapsed_s:.1f} s)")
+            _say(
+                f"  fitted {spec:<9} {combo:<22} {len(logs)} {kind} logs "
+                f"rmse {res.metrics['rmse']:.3f} N  ({res.elapsed_s:.1f} s)"
+            )
     return rows
 
 
@@ -73,8 +76,11 @@ def param_table(rows: list[dict]) -> str:
                 continue
             v, se = p[n]["value"], p[n]["stderr"]
             cells.append(f"{(f'{v:.4g} ± {se:.2g}' if se is not None else f'{v:.4g} ± -'):>21}")
-        lines.append(f"{r['id']:>3}  {r['combo']:<22} {r['doc']['model']:<13}" + "".join(cells)
-                     + f"{r['doc']['metrics']['rmse']:>10.4f}")
+        lines.append(
+            f"{r['id']:>3}  {r['combo']:<22} {r['doc']['model']:<13}"
+            + "".join(cells)
+            + f"{r['doc']['metrics']['rmse']:>10.4f}"
+        )
     return "\n".join(lines)
 
 
@@ -84,12 +90,17 @@ def diagnose_report(logs_dir: Path, out: Path, seed: int) -> Path | None:
     from aotfit.logs import read_log
 
     steel, fluid, rock = DIAGNOSE_COMBO.split("/")
-    logs = [read_log(p) for p in sorted((logs_dir / "tribometer").glob(
-        f"{steel}_{fluid}_{rock}_r*.csv"))]
+    logs = [
+        read_log(p)
+        for p in sorted((logs_dir / "tribometer").glob(f"{steel}_{fluid}_{rock}_r*.csv"))
+    ]
     diag = diagnose("stribeck", logs, seed=seed, apply=True)
     _say(f"  verdict for stribeck on {DIAGNOSE_COMBO}: {diag.verdict}")
     for f in diag.findings[:3]:
-        _say(f"    {f.effect}: ΔBIC {f.delta_bic:.0f}, rmse {f.rmse_before:.4g} → {f.rmse_after:.4g} N")
+        _say(
+            f"    {f.effect}: ΔBIC {f.delta_bic:.0f}, "
+            f"rmse {f.rmse_before:.4g} → {f.rmse_after:.4g} N"
+        )
     for r in diag.where[:2]:
         _say(f"    {r.sentence()}")
     from aotfit.report import write_report
@@ -115,8 +126,17 @@ def main() -> None:
 
         logs_dir = out / "logs-full"
         _say(f"[0/5] full-length logs (13 stages × 180 s) -> {logs_dir}")
-        subprocess.run([sys.executable, str(ROOT / "scripts" / "make_datasets.py"), "--out",
-                        str(logs_dir), "--stage-duration", "180"], check=True)
+        subprocess.run(
+            [
+                sys.executable,
+                str(ROOT / "scripts" / "make_datasets.py"),
+                "--out",
+                str(logs_dir),
+                "--stage-duration",
+                "180",
+            ],
+            check=True,
+        )
     db_path = out / "aotfit.sqlite"
     for suffix in ("", "-wal", "-shm"):
         Path(str(db_path) + suffix).unlink(missing_ok=True)
@@ -139,8 +159,15 @@ def main() -> None:
 
     case = load_case(CASE)
     sets, _ = load_sets(str(db_path), None, "stribeck")
-    table = combo_wob(case, sets, samples=20 if args.full else 0, seed=args.seed,
-                      workers=args.workers, progress=sys.stderr.isatty(), model="stribeck")
+    table = combo_wob(
+        case,
+        sets,
+        samples=20 if args.full else 0,
+        seed=args.seed,
+        workers=args.workers,
+        progress=sys.stderr.isatty(),
+        model="stribeck",
+    )
     _say(format_wob_table(table))
     (out / "wob.json").write_text(json.dumps(table.to_dict(), indent=2) + "\n")
     wob_html = write_wob_report(table, out / "wob.html")
@@ -149,25 +176,41 @@ def main() -> None:
     _say(f"[4/5] sweep: force amplitude × frequency ({n} × {n}) for {DIAGNOSE_COMBO}")
     from aotsim.sweep import parse_vary, plot_sweep, sweep
 
-    varies = [parse_vary(f"oscillator.force_amplitude=10kN:50kN:{n}"),
-              parse_vary(f"oscillator.frequency=8Hz:24Hz:{n}")]
-    res = sweep(case, varies, {DIAGNOSE_COMBO: sets[DIAGNOSE_COMBO]}, workers=args.workers,
-                out=out / "sweep.csv", progress=sys.stderr.isatty())
+    varies = [
+        parse_vary(f"oscillator.force_amplitude=10kN:50kN:{n}"),
+        parse_vary(f"oscillator.frequency=8Hz:24Hz:{n}"),
+    ]
+    res = sweep(
+        case,
+        varies,
+        {DIAGNOSE_COMBO: sets[DIAGNOSE_COMBO]},
+        workers=args.workers,
+        out=out / "sweep.csv",
+        progress=sys.stderr.isatty(),
+    )
     pngs = plot_sweep(res, out / "sweep-plots")
     best = res.best()[DIAGNOSE_COMBO]
-    _say(f"  best: ΔWOB {best['delta_wob_N'] / 1e3:.1f} kN at "
-         f"{best['oscillator.force_amplitude'] / 1e3:.0f} kN, {best['oscillator.frequency']:.0f} Hz")
+    _say(
+        f"  best: ΔWOB {best['delta_wob_N'] / 1e3:.1f} kN at "
+        f"{best['oscillator.force_amplitude'] / 1e3:.0f} kN, {best['oscillator.frequency']:.0f} Hz"
+    )
 
     _say("[5/5] index page")
-    links = [("Parameter sets (JSON)", "parameter_sets.json"), ("ΔWOB table", wob_html.name),
-             ("ΔWOB table (JSON)", "wob.json"), ("Sweep results (CSV)", "sweep.csv")]
+    links = [
+        ("Parameter sets (JSON)", "parameter_sets.json"),
+        ("ΔWOB table", wob_html.name),
+        ("ΔWOB table (JSON)", "wob.json"),
+        ("Sweep results (CSV)", "sweep.csv"),
+    ]
     if diag_html:
         links.insert(0, (f"Diagnosis of stribeck on {DIAGNOSE_COMBO}", diag_html.name))
     links += [(f"Sweep heat map {p.stem}", f"sweep-plots/{p.name}") for p in pngs]
     items = "".join(f"<li><a href='{html.escape(h)}'>{html.escape(t)}</a></li>" for t, h in links)
     (out / "index.html").write_text(
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>aotkit demo</title></head>"
-        f"<body><h1>aotkit demo</h1><ul>{items}</ul></body></html>\n", encoding="utf-8")
+        f"<body><h1>aotkit demo</h1><ul>{items}</ul></body></html>\n",
+        encoding="utf-8",
+    )
     _say(f"\ndone in {time.perf_counter() - t0:.0f} s. Outputs in {out.resolve()}:")
     _say(f"  {out / 'index.html'}  (links every report)")
     _say(f"  {db_path}  (parameter database)")

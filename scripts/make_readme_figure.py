@@ -41,15 +41,26 @@ def main() -> None:
     v = np.geomspace(5e-5, 8e-3, 200)
     for fluid, ls in (("WBM", "-"), ("OBM", "--")):
         for rock, color in (("sandstone", "C0"), ("shale", "C1"), ("limestone", "C2")):
-            logs = [read_log(p) for p in sorted((ROOT / "datasets" / "logs" / "tribometer")
-                                                .glob(f"G105_{fluid}_{rock}_r*.csv"))]
+            logs = [
+                read_log(p)
+                for p in sorted(
+                    (ROOT / "datasets" / "logs" / "tribometer").glob(f"G105_{fluid}_{rock}_r*.csv")
+                )
+            ]
             data = prepare(logs, stages=True)
             res = fit(model, data, seed=0)
             pos = data.series.v > 0
-            ax.plot(data.series.v[pos] * 1e3, (data.y / data.series.normal)[pos], "o",
-                    color=color, ms=3, alpha=0.6)
-            mu = model.evaluate(res.values, Series.from_segments([(np.arange(v.size), v, 1.0)],
-                                                                 steady=True))
+            ax.plot(
+                data.series.v[pos] * 1e3,
+                (data.y / data.series.normal)[pos],
+                "o",
+                color=color,
+                ms=3,
+                alpha=0.6,
+            )
+            mu = model.evaluate(
+                res.values, Series.from_segments([(np.arange(v.size), v, 1.0)], steady=True)
+            )
             ax.plot(v * 1e3, mu, ls, color=color, label=f"{fluid} {rock}")
     ax.set_xscale("log")
     ax.set_xlabel("sliding speed [mm/s]")

@@ -9,7 +9,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_cli_reference_matches_help():
-    spec = importlib.util.spec_from_file_location("make_cli_docs", ROOT / "scripts" / "make_cli_docs.py")
+    spec = importlib.util.spec_from_file_location(
+        "make_cli_docs", ROOT / "scripts" / "make_cli_docs.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     expected = mod.render()

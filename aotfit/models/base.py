@@ -160,8 +160,18 @@ class Term:
 
 
 # Canonical order of built-in terms in a spec string; user terms follow in registration order.
-BUILTIN_ORDER = ("coulomb", "stribeck", "asymmetry", "drift", "load_exponent", "rate_state",
-                 "dahl", "lugre", "viscous", "offset")
+BUILTIN_ORDER = (
+    "coulomb",
+    "stribeck",
+    "asymmetry",
+    "drift",
+    "load_exponent",
+    "rate_state",
+    "dahl",
+    "lugre",
+    "viscous",
+    "offset",
+)
 _ORDER: list[str] = list(BUILTIN_ORDER)
 REGISTRY: dict[str, Term] = {}
 

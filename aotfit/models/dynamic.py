@@ -47,8 +47,9 @@ def rate_state_theta_step(theta: float, speed: float, dt: float, d_c: float) -> 
 
 
 @njit(**JIT)
-def rate_state_kernel(speed: float, theta: float, a: float, b: float, d_c: float, v_star: float,
-                      v_floor: float) -> float:
+def rate_state_kernel(
+    speed: float, theta: float, a: float, b: float, d_c: float, v_star: float, v_floor: float
+) -> float:
     """Rate-and-state increment of mu: a·ln(|v|/v*) + b·ln(v*·θ/d_c); |v| floored at v_floor."""
     s = speed if speed > v_floor else v_floor
     return a * math.log(s / v_star) + b * math.log(v_star * theta / d_c)
@@ -160,8 +161,16 @@ DAHL = register(
         name="dahl",
         role="dynamics",
         params=(
-            ParamSpec("sigma0", "N/m", 1e5, 1e1, 1e10, log=True, force_scaled=True,
-                      doc="pre-sliding stiffness at zero force"),
+            ParamSpec(
+                "sigma0",
+                "N/m",
+                1e5,
+                1e1,
+                1e10,
+                log=True,
+                force_scaled=True,
+                doc="pre-sliding stiffness at zero force",
+            ),
             ParamSpec("alpha", "-", 1.0, 0.3, 3.0, doc="shape exponent of the hysteresis curve"),
         ),
         reference=dahl_ref,
@@ -169,7 +178,10 @@ DAHL = register(
         builtin=True,
         summary="dF/dx = sigma0·|1 - F/(L·sgn v)|^alpha·sgn(1 - F/(L·sgn v))",
         needs="presliding",
-        doc="Dahl model: pre-sliding hysteresis near each reversal; L/sigma0 is the pre-sliding distance.",
+        doc=(
+            "Dahl model: pre-sliding hysteresis near each reversal; L/sigma0 is the"
+            " pre-sliding distance."
+        ),
     )
 )
 
@@ -177,7 +189,10 @@ DAHL = register(
 # --------------------------------------------------------------------------- lugre
 @njit(**JIT)
 def lugre_step(z: float, level: float, dx: float, sigma0: float) -> float:
-    """Exact LuGre bristle update over slip dx at constant level: z_ss + (z - z_ss)·e^(-sigma0|dx|/L)."""
+    """Exact LuGre bristle update over slip dx at a constant level.
+
+    z -> z_ss + (z - z_ss)·e^(-sigma0·|dx|/L), z_ss = sgn(dx)·L/sigma0 [m].
+    """
     if dx == 0.0 or level <= 0.0:
         return z
     s = 1.0 if dx > 0.0 else -1.0
@@ -213,8 +228,16 @@ LUGRE = register(
         name="lugre",
         role="dynamics",
         params=(
-            ParamSpec("sigma0", "N/m", 1e5, 1e1, 1e10, log=True, force_scaled=True,
-                      doc="bristle stiffness"),
+            ParamSpec(
+                "sigma0",
+                "N/m",
+                1e5,
+                1e1,
+                1e10,
+                log=True,
+                force_scaled=True,
+                doc="bristle stiffness",
+            ),
             ParamSpec("sigma1", "N·s/m", 0.0, 0.0, 1e5, force_scaled=True, doc="bristle damping"),
         ),
         reference=lugre_ref,

@@ -47,16 +47,39 @@ from aotfit.models.static import (
 )
 
 # slots of the parameter index table
-SLOTS = ("mu_c", "mu_s", "v_s", "delta", "k_asym", "d_mu", "tau", "beta", "a", "b", "d_c",
-         "sigma0", "alpha", "sigma1", "c_v", "f0")
-(MU_C, MU_S, V_S, DELTA, K_ASYM, D_MU, TAU, BETA, A, B, D_C, SIGMA0, ALPHA, SIGMA1, C_V,
- F0) = range(len(SLOTS))
+SLOTS = (
+    "mu_c",
+    "mu_s",
+    "v_s",
+    "delta",
+    "k_asym",
+    "d_mu",
+    "tau",
+    "beta",
+    "a",
+    "b",
+    "d_c",
+    "sigma0",
+    "alpha",
+    "sigma1",
+    "c_v",
+    "f0",
+)
+(MU_C, MU_S, V_S, DELTA, K_ASYM, D_MU, TAU, BETA, A, B, D_C, SIGMA0, ALPHA, SIGMA1, C_V, F0) = (
+    range(len(SLOTS))
+)
 # entries of the plan vector
 P_LEVEL, P_ASYM, P_DRIFT, P_LOAD, P_RS, P_DYN, P_VISC, P_OFFSET, P_STEADY = range(9)
 LEVEL_IDS = {"coulomb": 0, "stribeck": 1}
 DYN_IDS = {"dahl": 1, "lugre": 2}
-FLAG_TERMS = {"asymmetry": P_ASYM, "drift": P_DRIFT, "load_exponent": P_LOAD,
-              "rate_state": P_RS, "viscous": P_VISC, "offset": P_OFFSET}
+FLAG_TERMS = {
+    "asymmetry": P_ASYM,
+    "drift": P_DRIFT,
+    "load_exponent": P_LOAD,
+    "rate_state": P_RS,
+    "viscous": P_VISC,
+    "offset": P_OFFSET,
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,8 +120,14 @@ class Series:
             object.__setattr__(self, "dx_after", np.zeros_like(self.dx))
 
     @classmethod
-    def from_segments(cls, segments, *, v_eps: float | None = None, n_ref: float | None = None,
-                      steady: bool = False) -> "Series":
+    def from_segments(
+        cls,
+        segments,
+        *,
+        v_eps: float | None = None,
+        n_ref: float | None = None,
+        steady: bool = False,
+    ) -> "Series":
         """Build from ``[(t, v, normal), ...]``, one tuple per log."""
         ts, dts, vs, dxs, dxas, ns, starts = [], [], [], [], [], [], [0]
         for t, v, normal in segments:
@@ -128,9 +157,18 @@ class Series:
         if n_ref is None:
             nz = np.abs(n_all[n_all != 0])
             n_ref = float(np.median(nz)) if nz.size else 1.0
-        return cls(np.concatenate(ts), np.concatenate(dts), v_all, np.concatenate(dxs), n_all,
-                   np.asarray(starts, dtype=np.int64), float(v_eps), float(n_ref), steady,
-                   np.concatenate(dxas))
+        return cls(
+            np.concatenate(ts),
+            np.concatenate(dts),
+            v_all,
+            np.concatenate(dxs),
+            n_all,
+            np.asarray(starts, dtype=np.int64),
+            float(v_eps),
+            float(n_ref),
+            steady,
+            np.concatenate(dxas),
+        )
 
     def __len__(self) -> int:
         return len(self.v)
@@ -158,8 +196,18 @@ class Series:
             dt[lo] = 0.0
             dx[lo] = 0.0
             dxa[lo] = 0.0
-        return Series(t, dt, self.v[idx].copy(), dx, self.normal[idx].copy(), starts,
-                      self.v_eps, self.n_ref, self.steady, dxa)
+        return Series(
+            t,
+            dt,
+            self.v[idx].copy(),
+            dx,
+            self.normal[idx].copy(),
+            starts,
+            self.v_eps,
+            self.n_ref,
+            self.steady,
+            dxa,
+        )
 
 
 def velocity_resolution(v: np.ndarray) -> float:
@@ -233,8 +281,7 @@ def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, consts, out):
                     force = level * d
                 else:
                     if dxa[k] != 0.0:  # a reversal inside the step: two slips
-                        force = dahl_step(force, level, dx[k] - dxa[k], p[ix[SIGMA0]],
-                                          p[ix[ALPHA]])
+                        force = dahl_step(force, level, dx[k] - dxa[k], p[ix[SIGMA0]], p[ix[ALPHA]])
                         force = dahl_step(force, level, dxa[k], p[ix[SIGMA0]], p[ix[ALPHA]])
                     else:
                         force = dahl_step(force, level, dx[k], p[ix[SIGMA0]], p[ix[ALPHA]])

@@ -19,8 +19,9 @@ This module holds drop-in replacements for the solver's hot loop:
   than 1e-8 relative (tested to 1e-6 in ``tests/aotsim/test_solver.py``).
 
 Each function has a numba form (``@njit``, bit casts through an LLVM
-intrinsic, inlined into the caller and compiled with FMA contraction) and a numpy twin (``*_np``) that performs the same floating-point
-operations in the same order, so the solver's numpy reference reproduces the
+intrinsic, inlined into the caller and compiled with FMA contraction) and a
+numpy twin (``*_np``) that performs the same floating-point operations in the
+same order, so the solver's numpy reference reproduces the
 compiled kernel to round-off. The numpy twins of the Dahl and LuGre state
 updates, :func:`dahl_step_np` and :func:`lugre_step_np`, are element-wise forms
 of the reference kernels (same formulas) for whole node arrays.
@@ -46,8 +47,14 @@ _SQRT_HALF = 0.7071067811865476
 _X_CLAMP = 700.0
 _TINY = 1e-300
 # 1/k! for k = 2..7
-_C2, _C3, _C4, _C5, _C6, _C7 = (1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0,
-                                1.0 / 5040.0)
+_C2, _C3, _C4, _C5, _C6, _C7 = (
+    1.0 / 2.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+)
 
 
 @intrinsic
@@ -96,8 +103,11 @@ def fast_log(x: float) -> float:
     ef = float(e) + (1.0 if big else 0.0)
     u = (m - 1.0) / (m + 1.0)
     u2 = u * u
-    s = u * (2.0 + u2 * (2.0 / 3.0 + u2 * (2.0 / 5.0 + u2 * (2.0 / 7.0 + u2 * (
-        2.0 / 9.0 + u2 * (2.0 / 11.0))))))
+    s = u * (
+        2.0
+        + u2
+        * (2.0 / 3.0 + u2 * (2.0 / 5.0 + u2 * (2.0 / 7.0 + u2 * (2.0 / 9.0 + u2 * (2.0 / 11.0)))))
+    )
     return s + ef * _LN2_HI + ef * _LN2_LO
 
 
@@ -136,26 +146,30 @@ def fast_log_np(x: np.ndarray) -> np.ndarray:
     ef = e.astype(float) + np.where(big, 1.0, 0.0)
     u = (m - 1.0) / (m + 1.0)
     u2 = u * u
-    s = u * (2.0 + u2 * (2.0 / 3.0 + u2 * (2.0 / 5.0 + u2 * (2.0 / 7.0 + u2 * (
-        2.0 / 9.0 + u2 * (2.0 / 11.0))))))
+    s = u * (
+        2.0
+        + u2
+        * (2.0 / 3.0 + u2 * (2.0 / 5.0 + u2 * (2.0 / 7.0 + u2 * (2.0 / 9.0 + u2 * (2.0 / 11.0)))))
+    )
     return s + ef * _LN2_HI + ef * _LN2_LO
 
 
-def stribeck_mu_fast_np(speed: np.ndarray, mu_c: float, mu_s: float, v_s: float,
-                        delta: float) -> np.ndarray:
+def stribeck_mu_fast_np(
+    speed: np.ndarray, mu_c: float, mu_s: float, v_s: float, delta: float
+) -> np.ndarray:
     """Numpy twin of :func:`stribeck_mu_fast`."""
     p = fast_exp_np(delta * fast_log_np(np.asarray(speed, dtype=float) / v_s))
     return mu_c + (mu_s - mu_c) * fast_exp_np(-p)
 
 
-def stribeck1_mu_fast_np(speed: np.ndarray, mu_c: float, mu_s: float, v_s: float
-                         ) -> np.ndarray:
+def stribeck1_mu_fast_np(speed: np.ndarray, mu_c: float, mu_s: float, v_s: float) -> np.ndarray:
     """Numpy twin of :func:`stribeck1_mu_fast`."""
     return mu_c + (mu_s - mu_c) * fast_exp_np(-(np.asarray(speed, dtype=float) / v_s))
 
 
-def dahl_step_np(force: np.ndarray, level: np.ndarray, dx: np.ndarray, sigma0: np.ndarray,
-                 alpha: float) -> np.ndarray:
+def dahl_step_np(
+    force: np.ndarray, level: np.ndarray, dx: np.ndarray, sigma0: np.ndarray, alpha: float
+) -> np.ndarray:
     """Element-wise :func:`aotfit.models.dynamic.dahl_step` for node arrays."""
     force = np.asarray(force, dtype=float)
     level = np.broadcast_to(np.asarray(level, dtype=float), force.shape)
@@ -186,8 +200,9 @@ def dahl_step_np(force: np.ndarray, level: np.ndarray, dx: np.ndarray, sigma0: n
     return out
 
 
-def lugre_step_np(z: np.ndarray, level: np.ndarray, dx: np.ndarray,
-                  sigma0: np.ndarray) -> np.ndarray:
+def lugre_step_np(
+    z: np.ndarray, level: np.ndarray, dx: np.ndarray, sigma0: np.ndarray
+) -> np.ndarray:
     """Element-wise :func:`aotfit.models.dynamic.lugre_step` for node arrays."""
     z = np.asarray(z, dtype=float)
     level = np.broadcast_to(np.asarray(level, dtype=float), z.shape)
@@ -201,8 +216,9 @@ def lugre_step_np(z: np.ndarray, level: np.ndarray, dx: np.ndarray,
     return out
 
 
-def lugre_force_np(z: np.ndarray, v: np.ndarray, level: np.ndarray, sigma0: np.ndarray,
-                   sigma1: np.ndarray) -> np.ndarray:
+def lugre_force_np(
+    z: np.ndarray, v: np.ndarray, level: np.ndarray, sigma0: np.ndarray, sigma1: np.ndarray
+) -> np.ndarray:
     """Element-wise :func:`aotfit.models.dynamic.lugre_force` for node arrays."""
     level = np.asarray(level, dtype=float)
     pos = level > 0.0

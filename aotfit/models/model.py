@@ -121,7 +121,9 @@ class Model:
             ix[engine.SLOTS.index(n)] = i
         return plan, ix
 
-    def evaluate(self, values: Mapping[str, float] | np.ndarray, series: engine.Series) -> np.ndarray:
+    def evaluate(
+        self, values: Mapping[str, float] | np.ndarray, series: engine.Series
+    ) -> np.ndarray:
         """Friction force (or coefficient) predicted for ``series``.
 
         Built-in models run on the fused numba kernel; models with user terms
@@ -132,25 +134,55 @@ class Model:
             return engine.forward_reference(self.terms, self.as_dict(p), series)
         plan, ix = self._plan(series.steady)
         out = np.empty(len(series))
-        engine.forward(plan, ix, p, series.t, series.dt, series.v, series.dx, series.dx_after,
-                       series.normal, series.starts, _consts(series), out)
+        engine.forward(
+            plan,
+            ix,
+            p,
+            series.t,
+            series.dt,
+            series.v,
+            series.dx,
+            series.dx_after,
+            series.normal,
+            series.starts,
+            _consts(series),
+            out,
+        )
         return out
 
     def evaluate_reference(self, values, series: engine.Series) -> np.ndarray:
         """Same as :meth:`evaluate`, through the readable numpy references."""
         return engine.forward_reference(self.terms, self.as_dict(self.vector(values)), series)
 
-    def sse_batch(self, P: np.ndarray, series: engine.Series, y: np.ndarray,
-                  w: np.ndarray) -> np.ndarray:
+    def sse_batch(
+        self, P: np.ndarray, series: engine.Series, y: np.ndarray, w: np.ndarray
+    ) -> np.ndarray:
         """Σ (w·(F(p) - y))² for every row p of ``P`` (numba-parallel over rows)."""
         P = np.ascontiguousarray(P, dtype=float)
         out = np.empty(P.shape[0])
         if self.builtin:
             plan, ix = self._plan(series.steady)
-            kernel = (engine.sse_batch if P.shape[0] * len(series) >= engine.PARALLEL_MIN_WORK
-                      else engine.sse_batch_serial)
-            kernel(plan, ix, P, series.t, series.dt, series.v, series.dx, series.dx_after,
-                   series.normal, series.starts, _consts(series), y, w, out)
+            kernel = (
+                engine.sse_batch
+                if P.shape[0] * len(series) >= engine.PARALLEL_MIN_WORK
+                else engine.sse_batch_serial
+            )
+            kernel(
+                plan,
+                ix,
+                P,
+                series.t,
+                series.dt,
+                series.v,
+                series.dx,
+                series.dx_after,
+                series.normal,
+                series.starts,
+                _consts(series),
+                y,
+                w,
+                out,
+            )
             return out
         for i, p in enumerate(P):
             with np.errstate(all="ignore"):
@@ -171,11 +203,13 @@ def _build(terms: list[Term]) -> Model:
     levels = [t for t in terms if t.role == "level"]
     if len(levels) > 1:
         raise ModelSpecError(
-            "at most one level term is allowed, got " + " and ".join(t.name for t in levels))
+            "at most one level term is allowed, got " + " and ".join(t.name for t in levels)
+        )
     dyns = [t for t in terms if t.role == "dynamics"]
     if len(dyns) > 1:
         raise ModelSpecError(
-            "at most one dynamics term is allowed, got " + " and ".join(t.name for t in dyns))
+            "at most one dynamics term is allowed, got " + " and ".join(t.name for t in dyns)
+        )
     if not levels:
         terms = [get_term("coulomb")] + terms
     seen: dict[str, str] = {}
@@ -199,7 +233,9 @@ def parse_spec(spec: str | Model) -> Model:
     if isinstance(spec, Model):
         return spec
     if not isinstance(spec, str) or not spec.strip():
-        raise ModelSpecError("empty model spec; expected terms joined by '+', e.g. 'stribeck+viscous'")
+        raise ModelSpecError(
+            "empty model spec; expected terms joined by '+', e.g. 'stribeck+viscous'"
+        )
     names = [part.strip().lower() for part in spec.split("+")]
     terms: list[Term] = []
     for pos, name in enumerate(names):

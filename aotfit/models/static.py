@@ -64,7 +64,9 @@ STRIBECK = register(
         name="stribeck",
         role="level",
         params=(
-            ParamSpec("mu_c", "-", 0.25, 1e-3, 1.5, doc="kinetic (high-speed) friction coefficient"),
+            ParamSpec(
+                "mu_c", "-", 0.25, 1e-3, 1.5, doc="kinetic (high-speed) friction coefficient"
+            ),
             ParamSpec("mu_s", "-", 0.35, 1e-3, 2.0, doc="static (zero-speed) friction coefficient"),
             ParamSpec("v_s", "m/s", 1e-3, 1e-6, 0.1, log=True, doc="Stribeck velocity"),
             ParamSpec("delta", "-", 1.0, 0.2, 4.0, doc="Stribeck shape exponent"),
@@ -94,7 +96,9 @@ ASYMMETRY = register(
         name="asymmetry",
         role="modifier",
         stage="level",
-        params=(ParamSpec("k_asym", "-", 0.0, -0.5, 0.5, doc="relative level difference +v vs -v"),),
+        params=(
+            ParamSpec("k_asym", "-", 0.0, -0.5, 0.5, doc="relative level difference +v vs -v"),
+        ),
         reference=asymmetry_ref,
         kernels={"factor": asymmetry_kernel},
         builtin=True,
@@ -154,7 +158,9 @@ LOAD_EXPONENT = register(
         name="load_exponent",
         role="modifier",
         stage="normal",
-        params=(ParamSpec("beta", "-", 1.0, 0.3, 1.5, doc="load exponent (2/3 for Hertz contact)"),),
+        params=(
+            ParamSpec("beta", "-", 1.0, 0.3, 1.5, doc="load exponent (2/3 for Hertz contact)"),
+        ),
         reference=load_exponent_ref,
         kernels={"normal": load_exponent_kernel},
         builtin=True,
@@ -185,9 +191,7 @@ VISCOUS = register(
         name="viscous",
         role="additive",
         params=(
-            ParamSpec(
-                "c_v", "N·s/m", 0.0, 0.0, 1e5, force_scaled=True, doc="viscous coefficient"
-            ),
+            ParamSpec("c_v", "N·s/m", 0.0, 0.0, 1e5, force_scaled=True, doc="viscous coefficient"),
         ),
         reference=viscous_ref,
         kernels={"force": viscous_kernel},

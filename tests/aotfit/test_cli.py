@@ -19,15 +19,27 @@ def logs(tmp_path_factory):
     d = tmp_path_factory.mktemp("logs")
     paths = []
     for rep in (1, 2):
-        lg = synth.tribometer("stribeck", TRUTH, seed=rep, stage_duration=8.0,
-                              meta=dict(steel="G105", fluid="OBM", rock="shale", replicate=rep))
+        lg = synth.tribometer(
+            "stribeck",
+            TRUTH,
+            seed=rep,
+            stage_duration=8.0,
+            meta=dict(steel="G105", fluid="OBM", rock="shale", replicate=rep),
+        )
         paths.append(str(synth.write(lg, d / f"r{rep}.csv")))
-    sh = synth.shaker("dahl", dict(mu_c=0.2, sigma0=1e5, alpha=1.0), seed=3, duration=1.0,
-                      meta=dict(steel="S135", fluid="WBM", rock="limestone", replicate=1))
+    sh = synth.shaker(
+        "dahl",
+        dict(mu_c=0.2, sigma0=1e5, alpha=1.0),
+        seed=3,
+        duration=1.0,
+        meta=dict(steel="S135", fluid="WBM", rock="limestone", replicate=1),
+    )
     paths.append(str(synth.write(sh, d / "shaker.csv")))
     bad = d / "bad.csv"
-    bad.write_text("# kind: tribometer\n# normal_load [N]: 40\n"
-                   "time [s],velocity [mm/s],friction_force [N]\n0,1,2\n1,1,x\n2,-1,-2\n")
+    bad.write_text(
+        "# kind: tribometer\n# normal_load [N]: 40\n"
+        "time [s],velocity [mm/s],friction_force [N]\n0,1,2\n1,1,x\n2,-1,-2\n"
+    )
     return {"tri": paths[:2], "shaker": paths[2], "bad": str(bad)}
 
 
@@ -38,8 +50,7 @@ def _run(args, **kw):
 def _rows(db):
     con = sqlite3.connect(db)
     try:
-        return {t: con.execute(f"SELECT COUNT(*) FROM {t}").fetchone()[0]
-                for t in ("logs", "fits")}
+        return {t: con.execute(f"SELECT COUNT(*) FROM {t}").fetchone()[0] for t in ("logs", "fits")}
     finally:
         con.close()
 
@@ -49,8 +60,18 @@ def test_fit_json_schema_and_db_row(logs, tmp_path):
     res = _run(["fit", *logs["tri"], "--model", "stribeck", "--db", str(db), "--json"])
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)  # exactly one JSON object, nothing else
-    assert set(doc) >= {"model", "method", "seed", "success", "message", "params", "metrics",
-                        "warnings", "logs", "elapsed_s"}
+    assert set(doc) >= {
+        "model",
+        "method",
+        "seed",
+        "success",
+        "message",
+        "params",
+        "metrics",
+        "warnings",
+        "logs",
+        "elapsed_s",
+    }
     assert doc["model"] == "stribeck" and doc["method"] == "pso+lsq" and doc["seed"] == 0
     assert set(doc["metrics"]) == {"rmse", "nrmse", "r2", "aic", "bic", "n"}
     for name, p in doc["params"].items():
@@ -67,12 +88,15 @@ def test_fit_text_report(logs, tmp_path):
     assert "sigma0" in res.stdout and "N/m" in res.stdout and "rmse" in res.stdout
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["fit", "{bad}", "--model", "stribeck"], "bad.csv:5"),
-    (["fit", "{tri0}", "--model", "stribeck+frobnicate"], "unknown term"),
-    (["fit", "{tri0}", "--model", "coulomb+stribeck"], "one level"),
-    (["fit", "/nonexistent/x.csv", "--model", "coulomb"], "x.csv"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["fit", "{bad}", "--model", "stribeck"], "bad.csv:5"),
+        (["fit", "{tri0}", "--model", "stribeck+frobnicate"], "unknown term"),
+        (["fit", "{tri0}", "--model", "coulomb+stribeck"], "one level"),
+        (["fit", "/nonexistent/x.csv", "--model", "coulomb"], "x.csv"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line(logs, tmp_path, args, needle):
     args = [a.format(bad=logs["bad"], tri0=logs["tri"][0]) for a in args]
     res = CliRunner().invoke(main, args + ["--db", str(tmp_path / "x.sqlite")])
@@ -87,8 +111,9 @@ def test_a_bad_log_leaves_the_database_as_it_was(logs, tmp_path):
     db = tmp_path / "t.sqlite"
     assert _run(["fit", logs["tri"][0], "--model", "coulomb", "--db", str(db)]).exit_code == 0
     before = _rows(db)
-    res = CliRunner().invoke(main, ["fit", logs["tri"][1], logs["bad"], "--model", "coulomb",
-                                    "--db", str(db)])
+    res = CliRunner().invoke(
+        main, ["fit", logs["tri"][1], logs["bad"], "--model", "coulomb", "--db", str(db)]
+    )
     assert res.exit_code == 2
     assert _rows(db) == before
 
@@ -97,8 +122,18 @@ def test_models_lists_every_term(tmp_path):
     res = _run(["models", "--json"])
     doc = json.loads(res.stdout)
     names = [t["name"] for t in doc["terms"]]
-    for n in ("coulomb", "stribeck", "asymmetry", "drift", "load_exponent", "rate_state",
-              "dahl", "lugre", "viscous", "offset"):
+    for n in (
+        "coulomb",
+        "stribeck",
+        "asymmetry",
+        "drift",
+        "load_exponent",
+        "rate_state",
+        "dahl",
+        "lugre",
+        "viscous",
+        "offset",
+    ):
         assert n in names
     stribeck = next(t for t in doc["terms"] if t["name"] == "stribeck")
     vs = next(p for p in stribeck["params"] if p["name"] == "v_s")
@@ -113,7 +148,8 @@ def test_models_with_user_terms(tmp_path):
         "from aotfit.models import Term, ParamSpec\n"
         "T = Term(name='cubic_drag', role='additive', params=(ParamSpec('c3', 'N·s³/m³', 0.0, 0.0,"
         " 1e9, force_scaled=True, doc='cubic drag'),), reference=lambda ctx, p: p['c3']*ctx.v**3,"
-        " summary='F -> F + c3·v³', doc='cubic')\n")
+        " summary='F -> F + c3·v³', doc='cubic')\n"
+    )
     res = _run(["models", "--terms", str(f), "--json"])
     assert "cubic_drag" in [t["name"] for t in json.loads(res.stdout)["terms"]]
 

@@ -18,8 +18,13 @@ TRUTH = dict(mu_c=0.25, mu_s=0.35, v_s=5e-4, delta=1.0, c_v=150.0)
 @pytest.fixture(scope="module")
 def log_path(tmp_path_factory):
     d = tmp_path_factory.mktemp("logs")
-    log = synth.tribometer("stribeck+viscous", TRUTH, velocities_mm_s=(0.1, 0.3, 1.0, 3.0, 6.0),
-                           stage_duration=30, seed=4)
+    log = synth.tribometer(
+        "stribeck+viscous",
+        TRUTH,
+        velocities_mm_s=(0.1, 0.3, 1.0, 3.0, 6.0),
+        stage_duration=30,
+        seed=4,
+    )
     return str(synth.write(log, d / "tri.csv"))
 
 
@@ -51,8 +56,20 @@ def test_diagnose_text_json_apply_and_report(log_path, tmp_path):
     assert "verdict: missing: viscous" in r.stdout
     assert "aotfit fit" in r.stdout and "--model stribeck+viscous" in r.stdout
     rep = tmp_path / "d.html"
-    r = run(diagnose, [log_path, "--model", "stribeck", "--json", "--apply", "--report", str(rep),
-                       "--png-dir", str(tmp_path / "png")])
+    r = run(
+        diagnose,
+        [
+            log_path,
+            "--model",
+            "stribeck",
+            "--json",
+            "--apply",
+            "--report",
+            str(rep),
+            "--png-dir",
+            str(tmp_path / "png"),
+        ],
+    )
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
     assert doc["verdict"] == "missing: viscous"
@@ -76,10 +93,13 @@ def test_explain_prints_one_line_per_step(log_path):
     assert doc["verdict"] == "missing: viscous"
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--model", "stribek"], "unknown term"),
-    (["--model", "stribeck+"], "empty term"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--model", "stribek"], "unknown term"),
+        (["--model", "stribeck+"], "empty term"),
+    ],
+)
 def test_bad_spec_is_one_line_and_exit_2(log_path, args, needle):
     r = CliRunner().invoke(diagnose, [log_path, *args])
     assert r.exit_code == 2
@@ -90,8 +110,11 @@ def test_bad_spec_is_one_line_and_exit_2(log_path, args, needle):
 def test_bad_log_is_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("time [s],velocity [m/s]\n0,x\n")
-    for cmd, extra in ((diagnose, ["--model", "coulomb"]), (compare, ["--model", "coulomb"]),
-                       (explain, [])):
+    for cmd, extra in (
+        (diagnose, ["--model", "coulomb"]),
+        (compare, ["--model", "coulomb"]),
+        (explain, []),
+    ):
         r = CliRunner().invoke(cmd, [str(bad), *extra, "--json"])
         assert r.exit_code == 2, r.output
         assert r.stderr.startswith("aotfit: error:") and r.stdout == ""

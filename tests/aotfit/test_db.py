@@ -40,11 +40,25 @@ def sha(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def log_desc(name: str, steel: str | None = "G105", fluid: str | None = "OBM",
-             rock: str | None = "shale", replicate: int | None = 1, **meta: Any) -> dict:
-    return {"path": f"logs/{name}.csv", "sha256": sha(name), "kind": "tribometer",
-            "steel": steel, "fluid": fluid, "rock": rock, "replicate": replicate,
-            "n_rows": 1200, "meta": {"operator": "kb", **meta}}
+def log_desc(
+    name: str,
+    steel: str | None = "G105",
+    fluid: str | None = "OBM",
+    rock: str | None = "shale",
+    replicate: int | None = 1,
+    **meta: Any,
+) -> dict:
+    return {
+        "path": f"logs/{name}.csv",
+        "sha256": sha(name),
+        "kind": "tribometer",
+        "steel": steel,
+        "fluid": fluid,
+        "rock": rock,
+        "replicate": replicate,
+        "n_rows": 1200,
+        "meta": {"operator": "kb", **meta},
+    }
 
 
 def fit_entry(desc: dict) -> dict:
@@ -52,27 +66,47 @@ def fit_entry(desc: dict) -> dict:
     return {k: desc[k] for k in dbmod._LOG_KEYS}
 
 
-def make_fit(logs: list[dict], model: str = "stribeck+viscous", mu_c: float = 0.2,
-             seed: int = 0) -> dict:
+def make_fit(
+    logs: list[dict], model: str = "stribeck+viscous", mu_c: float = 0.2, seed: int = 0
+) -> dict:
     names = ["mu_c", "mu_s", "v_s", "c_v"] if "viscous" in model else ["mu_c", "mu_s", "v_s"]
-    params = {n: {"value": mu_c + i, "stderr": 0.001 * (i + 1), "unit": "-", "vary": True}
-              for i, n in enumerate(names)}
-    params["v_s"]["stderr"] = None          # a parameter without stderr
+    params = {
+        n: {"value": mu_c + i, "stderr": 0.001 * (i + 1), "unit": "-", "vary": True}
+        for i, n in enumerate(names)
+    }
+    params["v_s"]["stderr"] = None  # a parameter without stderr
     params["v_s"]["vary"] = False
     varied = [n for n in names if params[n]["vary"]]
     k = len(varied)
     return {
-        "model": model, "method": "pso+lsq", "seed": seed, "success": True,
-        "message": "converged", "params": params,
-        "covariance": {"names": varied,
-                       "matrix": [[1e-6 if i == j else 1e-8 for j in range(k)] for i in range(k)]},
-        "correlation": {"names": varied,
-                        "matrix": [[1.0 if i == j else 0.01 for j in range(k)] for i in range(k)]},
-        "metrics": {"rmse": 0.01 * (seed + 1), "nrmse": 0.05, "r2": 0.98, "aic": -120.5,
-                    "bic": -110.25, "n": 1200},
-        "warnings": ["stderr of v_s not available"], "target": "coefficient",
+        "model": model,
+        "method": "pso+lsq",
+        "seed": seed,
+        "success": True,
+        "message": "converged",
+        "params": params,
+        "covariance": {
+            "names": varied,
+            "matrix": [[1e-6 if i == j else 1e-8 for j in range(k)] for i in range(k)],
+        },
+        "correlation": {
+            "names": varied,
+            "matrix": [[1.0 if i == j else 0.01 for j in range(k)] for i in range(k)],
+        },
+        "metrics": {
+            "rmse": 0.01 * (seed + 1),
+            "nrmse": 0.05,
+            "r2": 0.98,
+            "aic": -120.5,
+            "bic": -110.25,
+            "n": 1200,
+        },
+        "warnings": ["stderr of v_s not available"],
+        "target": "coefficient",
         "logs": [fit_entry(d) for d in logs],
-        "elapsed_s": 1.25, "nfev": 345, "options": {"n_particles": 30, "bounds": {"mu_c": [0, 1]}},
+        "elapsed_s": 1.25,
+        "nfev": 345,
+        "options": {"n_particles": 30, "bounds": {"mu_c": [0, 1]}},
     }
 
 
@@ -84,8 +118,10 @@ def dump(path: str | os.PathLike) -> dict[str, Any]:
             "user_version": con.execute("PRAGMA user_version").fetchone()[0],
             "application_id": con.execute("PRAGMA application_id").fetchone()[0],
         }
-        tables = [r[0] for r in con.execute(
-            "SELECT name FROM sqlite_master WHERE type='table' ORDER BY name")]
+        tables = [
+            r[0]
+            for r in con.execute("SELECT name FROM sqlite_master WHERE type='table' ORDER BY name")
+        ]
         for t in tables:
             out[t] = con.execute(f'SELECT * FROM "{t}" ORDER BY rowid').fetchall()
         return out
@@ -180,7 +216,7 @@ def test_empty_file_without_create(tmp_path: Path) -> None:
     path.write_bytes(b"")
     with pytest.raises(DatabaseError, match="empty SQLite file"):
         Database(path, create=False)
-    with Database(path) as d:   # with create=True it is initialised
+    with Database(path) as d:  # with create=True it is initialised
         assert d.list_logs() == []
 
 
@@ -202,7 +238,7 @@ def test_exception_in_transaction_rolls_everything_back(db: Database, dbpath: Pa
         with db.transaction():
             lid = db.add_log(log_desc("b"))
             db.add_fit(make_fit([log_desc("b")]), [lid])
-            assert len(db.list_logs()) == 2   # visible inside the transaction
+            assert len(db.list_logs()) == 2  # visible inside the transaction
             assert len(db.list_fits()) == 2
             raise RuntimeError("boom")
     assert dump(dbpath) == before
@@ -247,8 +283,9 @@ def test_record_fit_with_bad_second_log_adds_no_rows(db: Database, dbpath: Path)
     assert dump(dbpath) == before
 
 
-def test_failure_during_write_rolls_back_logs(db: Database, dbpath: Path,
-                                              monkeypatch: pytest.MonkeyPatch) -> None:
+def test_failure_during_write_rolls_back_logs(
+    db: Database, dbpath: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """A failure after the logs are inserted (inside record_fit) leaves nothing behind."""
     before = dump(dbpath)
 
@@ -302,8 +339,16 @@ def test_get_fit_returns_what_was_stored(db: Database) -> None:
     assert got["package_version"] == aotfit.__version__
     assert got["combo"] == "G105/OBM/shale"
     assert got["created_at"].endswith("+00:00") and len(got["created_at"]) == 32
-    added = {"id", "created_at", "package_version", "combo", "steel", "fluid", "rock",
-             "source_fit_id"}
+    added = {
+        "id",
+        "created_at",
+        "package_version",
+        "combo",
+        "steel",
+        "fluid",
+        "rock",
+        "source_fit_id",
+    }
     assert canon({k: v for k, v in got.items() if k not in added}) == canon(fit)
     assert got["params"]["v_s"]["stderr"] is None
     assert math.isnan(got["metrics"]["aic"]) and got["metrics"]["bic"] == math.inf
@@ -343,8 +388,19 @@ def test_list_fits_summary_and_filters(db: Database) -> None:
     f2 = db.record_fit(make_fit([b], model="stribeck"), [b])
     rows = db.list_fits()
     assert [r["id"] for r in rows] == [f1, f2]
-    assert set(rows[0]) >= {"id", "created_at", "steel", "fluid", "rock", "model", "method",
-                            "rmse", "nrmse", "n_logs", "success"}
+    assert set(rows[0]) >= {
+        "id",
+        "created_at",
+        "steel",
+        "fluid",
+        "rock",
+        "model",
+        "method",
+        "rmse",
+        "nrmse",
+        "n_logs",
+        "success",
+    }
     assert rows[0]["rmse"] == pytest.approx(0.02) and rows[0]["n_logs"] == 1
     assert rows[0]["success"] is True
     assert [r["id"] for r in db.list_fits(combo="S135/OBM/shale")] == [f2]
@@ -363,8 +419,12 @@ def test_latest_per_combination(db: Database, monkeypatch: pytest.MonkeyPatch) -
     assert latest["G105/OBM/shale"]["id"] == new
     assert latest["S135/OBM/shale"]["id"] == s_fit
     assert db.latest_fits(model="lugre")["G105/OBM/shale"]["id"] == lugre
-    assert db.latest_fits(model="stribeck+viscous", combo="G105/OBM/shale")[
-        "G105/OBM/shale"]["params"]["mu_c"]["value"] == 0.4
+    assert (
+        db.latest_fits(model="stribeck+viscous", combo="G105/OBM/shale")["G105/OBM/shale"][
+            "params"
+        ]["mu_c"]["value"]
+        == 0.4
+    )
     assert old not in {f["id"] for f in latest.values()}
     # equal created_at: the larger id wins
     monkeypatch.setattr(dbmod, "_now", lambda: "2030-01-01T00:00:00.000000+00:00")
@@ -393,9 +453,12 @@ def test_bad_combo_filter_raises(db: Database) -> None:
 def test_sql_injection_looking_strings_are_stored_verbatim(db: Database, dbpath: Path) -> None:
     evil = "x'); DROP TABLE fits; --"
     steel = "G105' OR '1'='1"
-    desc = {**log_desc("evil", steel=steel, fluid='OBM"; DELETE FROM logs; --'),
-            "path": "logs/'; DROP TABLE logs; --.csv", "kind": evil,
-            "meta": {evil: evil, "note": "Robert'); DROP TABLE students;--"}}
+    desc = {
+        **log_desc("evil", steel=steel, fluid='OBM"; DELETE FROM logs; --'),
+        "path": "logs/'; DROP TABLE logs; --.csv",
+        "kind": evil,
+        "meta": {evil: evil, "note": "Robert'); DROP TABLE students;--"},
+    }
     fit = make_fit([desc], model=evil)
     fit["params"][evil] = {"value": 1.0, "stderr": None, "unit": evil, "vary": False}
     fit["message"] = evil
@@ -411,8 +474,12 @@ def test_sql_injection_looking_strings_are_stored_verbatim(db: Database, dbpath:
     assert [r["id"] for r in db.list_fits(combo=combo, model=evil)] == [fid]
     assert db.list_fits(model="' OR 1=1 --") == []
     assert db.list_fits(combo="' OR '1'='1/*/*") == []
-    tables = {r[0] for r in sqlite3.connect(dbpath).execute(
-        "SELECT name FROM sqlite_master WHERE type='table'")}
+    tables = {
+        r[0]
+        for r in sqlite3.connect(dbpath).execute(
+            "SELECT name FROM sqlite_master WHERE type='table'"
+        )
+    }
     assert {"logs", "fits", "fit_logs", "meta"} <= tables
     assert len(db.list_logs()) == 2
 
@@ -444,16 +511,24 @@ WRITER = textwrap.dedent("""
 def test_two_processes_writing_at_once_lose_nothing(dbpath: Path, tmp_path: Path) -> None:
     with Database(dbpath):
         pass
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(REPO), os.environ.get("PYTHONPATH", "")])}
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]),
+    }
     go = tmp_path / "go"
     procs, readies = [], []
     for tag in ("A", "B"):
         ready = tmp_path / f"ready-{tag}"
         readies.append(ready)
-        procs.append(subprocess.Popen(
-            [sys.executable, "-c", WRITER, str(dbpath), tag, str(ready), str(go)],
-            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, "-c", WRITER, str(dbpath), tag, str(ready), str(go)],
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+        )
     deadline = time.monotonic() + 60
     while not all(r.exists() for r in readies):
         assert time.monotonic() < deadline, "writer processes did not start"
@@ -466,11 +541,12 @@ def test_two_processes_writing_at_once_lose_nothing(dbpath: Path, tmp_path: Path
     with Database(dbpath) as d:
         fits = d.list_fits()
         assert len(fits) == 60
-        writers = sorted((d.get_fit(f["id"])["options"]["writer"], d.get_fit(f["id"])["seed"])
-                         for f in fits)
+        writers = sorted(
+            (d.get_fit(f["id"])["options"]["writer"], d.get_fit(f["id"])["seed"]) for f in fits
+        )
         assert writers == sorted((t, i) for t in "AB" for i in range(30))
         logs = d.list_logs()
-        assert len(logs) == 61     # the shared log stored once
+        assert len(logs) == 61  # the shared log stored once
         assert {lg["sha256"] for lg in logs if lg["n_fits"] == 60} == {sha("shared.csv")}
     assert len(dump(dbpath)["fit_logs"]) == 120
 
@@ -519,7 +595,7 @@ def test_export_json_content(db: Database) -> None:
     sets = {s["combo"]: s for s in doc["sets"]}
     assert list(sets) == ["G105/*/shale", "G105/OBM/shale", "S135/OBM/sand"]
     g = sets["G105/OBM/shale"]
-    assert g["params"]["mu_c"]["value"] == 0.2           # the latest of that combo
+    assert g["params"]["mu_c"]["value"] == 0.2  # the latest of that combo
     assert g["params"]["v_s"]["stderr"] is None
     assert math.isnan(g["metrics"]["aic"])
     prov = g["provenance"]
@@ -537,7 +613,7 @@ def test_load_parameter_sets(db: Database, tmp_path: Path) -> None:
     path.write_text(db.export(all_fits=True))
     sets = load_parameter_sets(path)
     assert sorted(sets) == ["G105/*/shale", "G105/OBM/shale", "S135/OBM/sand"]
-    assert sets["G105/OBM/shale"]["params"]["mu_c"]["value"] == 0.2   # latest wins
+    assert sets["G105/OBM/shale"]["params"]["mu_c"]["value"] == 0.2  # latest wins
     assert load_parameter_sets(str(path), model="stribeck").keys() == {"S135/OBM/sand"}
     with pytest.raises(DatabaseError, match="cannot read"):
         load_parameter_sets(tmp_path / "missing.json")
@@ -568,17 +644,27 @@ def _bad_docs(text: str) -> list[tuple[str, str]]:
         (variant(lambda d: d.update(version=2)), "version 2 is newer"),
         (variant(lambda d: d.update(sets={})), "'sets'"),
         (variant(lambda d: d["sets"][1].pop("params")), r"sets\[1\]: missing key 'params'"),
-        (variant(lambda d: d["sets"][1]["params"]["mu_c"].update(value=None)),
-         r"sets\[1\]\.params\['mu_c'\]\.value: expected a number"),
+        (
+            variant(lambda d: d["sets"][1]["params"]["mu_c"].update(value=None)),
+            r"sets\[1\]\.params\['mu_c'\]\.value: expected a number",
+        ),
         (variant(lambda d: d["sets"][1].update(combo="X/Y/Z")), r"sets\[1\]\.combo"),
-        (variant(lambda d: d["sets"][1].update(steel="S135", combo="S135/OBM/shale")),
-         "disagrees with its provenance logs"),
-        (variant(lambda d: d["sets"][1]["provenance"].update(created_at="yesterday")),
-         "created_at: expected an ISO-8601"),
-        (variant(lambda d: d["sets"][1]["provenance"].update(fit_id="7")),
-         r"provenance\.fit_id: expected a positive integer"),
-        (variant(lambda d: d["sets"][1]["provenance"]["logs"][0].update(sha256="zz")),
-         r"logs\[0\]\.sha256"),
+        (
+            variant(lambda d: d["sets"][1].update(steel="S135", combo="S135/OBM/shale")),
+            "disagrees with its provenance logs",
+        ),
+        (
+            variant(lambda d: d["sets"][1]["provenance"].update(created_at="yesterday")),
+            "created_at: expected an ISO-8601",
+        ),
+        (
+            variant(lambda d: d["sets"][1]["provenance"].update(fit_id="7")),
+            r"provenance\.fit_id: expected a positive integer",
+        ),
+        (
+            variant(lambda d: d["sets"][1]["provenance"]["logs"][0].update(sha256="zz")),
+            r"logs\[0\]\.sha256",
+        ),
     ]
 
 
@@ -591,7 +677,7 @@ def test_import_rejects_malformed_documents(db: Database, dbpath: Path, tmp_path
     for bad, message in _bad_docs(text):
         with pytest.raises(DatabaseError, match=message):
             db.import_export(bad)
-        assert dump(dbpath) == before, message   # nothing from set 0 is left behind
+        assert dump(dbpath) == before, message  # nothing from set 0 is left behind
 
 
 def test_csv_export(db: Database) -> None:
@@ -600,14 +686,28 @@ def test_csv_export(db: Database) -> None:
     rows = list(csv.reader(io.StringIO(text)))
     header, body = rows[0], rows[1:]
     assert header[:6] == ["id", "steel", "fluid", "rock", "model", "created_at"]
-    assert header[6:] == ["mu_c", "mu_c_stderr", "mu_s", "mu_s_stderr", "v_s", "v_s_stderr",
-                          "c_v", "c_v_stderr", "rmse", "nrmse", "r2", "aic", "bic", "n"]
+    assert header[6:] == [
+        "mu_c",
+        "mu_c_stderr",
+        "mu_s",
+        "mu_s_stderr",
+        "v_s",
+        "v_s_stderr",
+        "c_v",
+        "c_v_stderr",
+        "rmse",
+        "nrmse",
+        "r2",
+        "aic",
+        "bic",
+        "n",
+    ]
     assert len(body) == 4
     rec = {r[0]: dict(zip(header, r)) for r in body}
     mixed = rec["4"]
     assert mixed["fluid"] == "" and mixed["model"] == "lugre" and mixed["mu_c"] == "0.4"
-    assert rec["3"]["c_v"] == "" and rec["3"]["c_v_stderr"] == ""   # stribeck has no c_v
-    assert rec["1"]["v_s_stderr"] == ""                                 # stderr None
+    assert rec["3"]["c_v"] == "" and rec["3"]["c_v_stderr"] == ""  # stribeck has no c_v
+    assert rec["1"]["v_s_stderr"] == ""  # stderr None
     assert rec["2"]["aic"] == "nan" and rec["2"]["bic"] == "-inf" and rec["2"]["n"] == "1200"
     assert float(rec["1"]["mu_c_stderr"]) == 0.001
     latest = list(csv.reader(io.StringIO(db.export("csv"))))

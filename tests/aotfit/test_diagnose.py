@@ -40,8 +40,11 @@ pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
 
 def tri(spec, params, *, velocities=V7, duration=50.0, seed=1, **kw):
-    return [synth.tribometer(spec, params, velocities_mm_s=velocities, stage_duration=duration,
-                             seed=seed, **kw)]
+    return [
+        synth.tribometer(
+            spec, params, velocities_mm_s=velocities, stage_duration=duration, seed=seed, **kw
+        )
+    ]
 
 
 def load_series(seed=1, beta=0.85, loads=(20.0, 40.0, 60.0, 80.0), n_ref=50.0):
@@ -69,11 +72,20 @@ HIDDEN = {
     "viscous": ("stribeck", lambda: tri("stribeck+viscous", VISCOUS_TRUTH)),
     "stribeck": ("coulomb", lambda: tri("stribeck", {**STRIBECK, "mu_s": 0.275})),
     "asymmetry": ("stribeck", lambda: tri("stribeck+asymmetry", {**STRIBECK, "k_asym": 0.05})),
-    "drift": ("stribeck", lambda: tri("stribeck+drift", {**STRIBECK, "d_mu": -0.025, "tau": 40.0},
-                                      velocities=V5, duration=60.0)),
+    "drift": (
+        "stribeck",
+        lambda: tri(
+            "stribeck+drift",
+            {**STRIBECK, "d_mu": -0.025, "tau": 40.0},
+            velocities=V5,
+            duration=60.0,
+        ),
+    ),
     "dahl": ("coulomb", lambda: [synth.shaker("dahl", DAHL, seed=1)]),
-    "viscous-shaker": ("dahl", lambda: [synth.shaker("dahl+viscous", {**DAHL, "c_v": 100.0},
-                                                     seed=1)]),
+    "viscous-shaker": (
+        "dahl",
+        lambda: [synth.shaker("dahl+viscous", {**DAHL, "c_v": 100.0}, seed=1)],
+    ),
     "load_exponent": ("stribeck", load_series),
 }
 
@@ -89,8 +101,9 @@ def hidden_results():
             d = diagnose(base, logs)
             refined = None
             if d.top is not None:
-                refined = diagnose(d.top.suggested_model, logs, base=d.top.fit,
-                                   base_cv=d.top.cv_rmse_after)
+                refined = diagnose(
+                    d.top.suggested_model, logs, base=d.top.fit, base_cv=d.top.cv_rmse_after
+                )
             cache[case] = (d, refined)
         return cache[case]
 
@@ -108,8 +121,9 @@ def test_hidden_effect_is_found_and_fixes_the_fit(case, hidden_results):
     assert top.rmse_after <= 0.5 * top.rmse_before
     assert top.cv_rmse_after < top.cv_rmse_before * (1 - CV_MARGIN)
     assert parse_spec(top.suggested_model).has(effect)
-    assert refined is not None and refined.verdict == "adequate", \
-        [(f.effect, f.delta_bic, f.cv_gain) for f in refined.tested if f.delta_bic < 0]
+    assert refined is not None and refined.verdict == "adequate", [
+        (f.effect, f.delta_bic, f.cv_gain) for f in refined.tested if f.delta_bic < 0
+    ]
 
 
 def test_drift_signature_comes_from_within_stage_trends(hidden_results):
@@ -136,9 +150,16 @@ def test_diagnosis_json_has_exactly_the_documented_keys(hidden_results):
     assert set(doc) == {"model", "metrics", "where", "findings", "verdict"}
     assert set(doc["metrics"]) == {"rmse", "nrmse", "aic", "bic", "cv_rmse"}
     assert all(set(r) == {"region", "share", "rmse"} for r in doc["where"])
-    assert set(doc["findings"][0]) == {"effect", "suggested_model", "delta_bic", "rmse_before",
-                                       "rmse_after", "cv_rmse_before", "cv_rmse_after",
-                                       "evidence"}
+    assert set(doc["findings"][0]) == {
+        "effect",
+        "suggested_model",
+        "delta_bic",
+        "rmse_before",
+        "rmse_after",
+        "cv_rmse_before",
+        "cv_rmse_after",
+        "evidence",
+    }
     dbics = [f["delta_bic"] for f in doc["findings"]]
     assert dbics == sorted(dbics)
 
@@ -189,7 +210,9 @@ def test_cv_rmse_of_the_true_model_is_near_the_noise():
     logs = tri("stribeck", STRIBECK)
     data = prepare(logs)
     cv = cv_rmse("stribeck", data)
-    in_sample = math.sqrt(np.mean((data.y - parse_spec("stribeck").evaluate(STRIBECK, data.series)) ** 2))
+    in_sample = math.sqrt(
+        np.mean((data.y - parse_spec("stribeck").evaluate(STRIBECK, data.series)) ** 2)
+    )
     assert in_sample * 0.95 < cv < in_sample * 1.2
     assert cv_rmse("coulomb", data) > 5 * cv
 

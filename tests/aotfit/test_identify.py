@@ -16,8 +16,11 @@ SHORT = dict(stage_duration=60.0)  # 13 stages of 60 s at 20 Hz = 15 600 rows
 CASES = [
     ("coulomb", "tribometer", dict(mu_c=0.27)),
     ("stribeck", "tribometer", dict(mu_c=0.22, mu_s=0.34, v_s=0.9e-3, delta=1.1)),
-    ("stribeck+viscous", "tribometer", dict(mu_c=0.22, mu_s=0.34, v_s=0.9e-3, delta=1.1,
-                                             c_v=150.0)),
+    (
+        "stribeck+viscous",
+        "tribometer",
+        dict(mu_c=0.22, mu_s=0.34, v_s=0.9e-3, delta=1.1, c_v=150.0),
+    ),
     ("dahl", "shaker", dict(mu_c=0.25, sigma0=1.5e5, alpha=1.0)),
     ("dahl+viscous", "shaker", dict(mu_c=0.25, sigma0=1.5e5, alpha=1.4, c_v=60.0)),
     ("lugre", "shaker", dict(mu_c=0.25, sigma0=1.5e5, sigma1=40.0)),
@@ -71,8 +74,9 @@ def test_pso_lsq_reaches_truth_rmse_for_random_truths(spec, kind):
                 if kind == "tribometer":
                     log = synth.tribometer(spec, truth, seed=i, stage_duration=30.0)
                 else:
-                    log = synth.shaker(spec, truth, seed=i, frequency=8.0, amplitude=3e-4,
-                                       duration=1.5)
+                    log = synth.shaker(
+                        spec, truth, seed=i, frequency=8.0, amplitude=3e-4, duration=1.5
+                    )
                 break
             except LogFormatError:
                 continue
@@ -140,8 +144,18 @@ def test_seed_makes_fit_reproducible_and_restores_global_rng():
 def test_to_dict_schema():
     log = synth.tribometer("coulomb", dict(mu_c=0.25), seed=1, stage_duration=10.0)
     d = fit("coulomb", [log], seed=0).to_dict()
-    assert set(d) >= {"model", "method", "seed", "success", "message", "params", "metrics",
-                      "warnings", "logs", "elapsed_s"}
+    assert set(d) >= {
+        "model",
+        "method",
+        "seed",
+        "success",
+        "message",
+        "params",
+        "metrics",
+        "warnings",
+        "logs",
+        "elapsed_s",
+    }
     assert set(d["metrics"]) == {"rmse", "nrmse", "r2", "aic", "bic", "n"}
     assert d["params"]["mu_c"]["unit"] == "-"
     assert d["logs"][0]["kind"] == "tribometer"

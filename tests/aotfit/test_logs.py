@@ -23,8 +23,7 @@ from aotfit.logs import (
     read_logs,
 )
 
-HEADER = ("time [s],position [mm],velocity [mm/s],normal_force [N],friction_force [N],"
-          "stage [-]")
+HEADER = "time [s],position [mm],velocity [mm/s],normal_force [N],friction_force [N],stage [-]"
 META = """# kind: tribometer
 # steel: G105
 # fluid: OBM
@@ -90,12 +89,25 @@ def test_reads_valid_log_into_si(tmp_path: Path) -> None:
     assert log.meta["normal_load"] == 40.0
     assert log.replicate == 1 and isinstance(log.meta["replicate"], int)
     assert log.combo == "G105/OBM/shale"
-    assert log.units == {"time": "s", "position": "mm", "velocity": "mm/s",
-                         "normal_force": "N", "friction_force": "N", "stage": "-"}
+    assert log.units == {
+        "time": "s",
+        "position": "mm",
+        "velocity": "mm/s",
+        "normal_force": "N",
+        "friction_force": "N",
+        "stage": "-",
+    }
     assert log.sha256 == hashlib.sha256(path.read_bytes()).hexdigest()
-    assert log.describe() == {"path": str(path), "sha256": log.sha256, "kind": "tribometer",
-                              "steel": "G105", "fluid": "OBM", "rock": "shale", "replicate": 1,
-                              "n_rows": 5}
+    assert log.describe() == {
+        "path": str(path),
+        "sha256": log.sha256,
+        "kind": "tribometer",
+        "steel": "G105",
+        "fluid": "OBM",
+        "rock": "shale",
+        "replicate": 1,
+        "n_rows": 5,
+    }
     assert not log.velocity_derived and log.dropped_rows == 0
 
 
@@ -112,8 +124,9 @@ def test_log_is_read_only_and_picklable() -> None:
 
 def test_normal_from_metadata_when_no_column() -> None:
     text = VALID.replace(",normal_force [N]", "").replace(",39.9", ",@")
-    text = "\n".join(",".join(c for c in line.split(",") if not c.startswith("@"))
-                     for line in text.split("\n"))
+    text = "\n".join(
+        ",".join(c for c in line.split(",") if not c.startswith("@")) for line in text.split("\n")
+    )
     log = parse_log_text(text)
     assert "normal_force" not in log.columns
     np.testing.assert_array_equal(log.normal, np.full(5, 40.0))
@@ -170,15 +183,18 @@ def test_missing_required_column_lists_present_columns() -> None:
 
 def test_missing_normal_force_without_normal_load() -> None:
     text = VALID.replace("# normal_load [N]: 40\n", "").replace(",normal_force [N]", "")
-    text = "\n".join(",".join(c for c in line.split(",") if not c.startswith("39.9"))
-                     for line in text.split("\n"))
+    text = "\n".join(
+        ",".join(c for c in line.split(",") if not c.startswith("39.9"))
+        for line in text.split("\n")
+    )
     assert "'normal_force' or 'normal_load (metadata)'" in error_of(text)
 
 
 def test_non_numeric_cell_names_line_and_column() -> None:
     text = VALID.replace("12.101", "abc")
-    assert error_of(text) == ("lab/run7.csv:9: column 'friction_force': expected a number, "
-                              "got 'abc'")
+    assert error_of(text) == (
+        "lab/run7.csv:9: column 'friction_force': expected a number, got 'abc'"
+    )
 
 
 def test_wrong_number_of_cells() -> None:
@@ -276,8 +292,10 @@ def test_duplicate_metadata_key() -> None:
     assert msg == "lab/run7.csv:4: metadata 'steel' repeats line 2"
 
 
-@pytest.mark.parametrize("key,unit", [("normal_load", "N"), ("frequency", "Hz"),
-                                      ("amplitude", "mm"), ("drive_velocity", "mm/s")])
+@pytest.mark.parametrize(
+    "key,unit",
+    [("normal_load", "N"), ("frequency", "Hz"), ("amplitude", "mm"), ("drive_velocity", "mm/s")],
+)
 def test_non_numeric_quantity_metadata(key: str, unit: str) -> None:
     text = VALID.replace("# normal_load [N]: 40", f"# {key} [{unit}]: forty")
     msg = error_of(text)
@@ -417,11 +435,23 @@ def test_infer_shaker_from_displacement() -> None:
     assert log.meta["frequency"] == 50.0 and log.meta["amplitude"] == pytest.approx(5e-4)
 
 
-@pytest.mark.parametrize("alias,canonical", [
-    ("mu", "friction_coefficient"), ("COF", "friction_coefficient"), ("disp", "displacement"),
-    ("slip", "displacement"), ("x", "position"), ("t", "time"), ("v", "velocity"),
-    ("Fn", "normal_force"), ("normal", "normal_force"), ("ff", "friction_force"),
-    ("Friction", "friction_force"), ("Normal-Force", "normal_force")])
+@pytest.mark.parametrize(
+    "alias,canonical",
+    [
+        ("mu", "friction_coefficient"),
+        ("COF", "friction_coefficient"),
+        ("disp", "displacement"),
+        ("slip", "displacement"),
+        ("x", "position"),
+        ("t", "time"),
+        ("v", "velocity"),
+        ("Fn", "normal_force"),
+        ("normal", "normal_force"),
+        ("ff", "friction_force"),
+        ("Friction", "friction_force"),
+        ("Normal-Force", "normal_force"),
+    ],
+)
 def test_alias_table(alias: str, canonical: str) -> None:
     from aotfit.logs import _canonical_name
 
@@ -470,8 +500,12 @@ def test_noisy_magnitude_with_small_negative_dips_refused(rng: np.random.Generat
 
 
 def test_unidirectional_positive_force_accepted() -> None:
-    text = VALID.replace("-0.1", "0.1").replace("-12.", "12.").replace(
-        "0.3,0.01025", "0.3,0.03025").replace("0.4,0.00025", "0.4,0.04025")
+    text = (
+        VALID.replace("-0.1", "0.1")
+        .replace("-12.", "12.")
+        .replace("0.3,0.01025", "0.3,0.03025")
+        .replace("0.4,0.00025", "0.4,0.04025")
+    )
     assert np.all(parse_log_text(text).friction > 0)
 
 
@@ -516,18 +550,21 @@ def test_derived_velocity_of_ramp_is_exact() -> None:
 def test_window_rule_is_five_percent_of_shortest_stroke() -> None:
     from aotfit.logs import _shortest_stroke, _window
 
-    t = np.arange(6000) / 1000.0                     # 1 Hz at 1 kHz: strokes of 500 samples
+    t = np.arange(6000) / 1000.0  # 1 Hz at 1 kHz: strokes of 500 samples
     x = np.sin(2 * np.pi * t)
     assert abs(_shortest_stroke(x) - 500) <= 10
     assert _window(x) == 25
-    assert _window(np.sin(2 * np.pi * np.arange(600) / 100.0)) == 5      # floor of 5 samples
-    assert _window(np.arange(47_000.0)) == 101                           # cap for one-way tests
+    assert _window(np.sin(2 * np.pi * np.arange(600) / 100.0)) == 5  # floor of 5 samples
+    assert _window(np.arange(47_000.0)) == 101  # cap for one-way tests
 
 
 def test_log_marks_derived_velocity() -> None:
     t, x, v = _sine(2000, 3.0)
-    log = Log.from_arrays("shaker", {"time": t, "displacement": x, "friction_force": np.sign(v)},
-                          {"normal_load": 10.0})
+    log = Log.from_arrays(
+        "shaker",
+        {"time": t, "displacement": x, "friction_force": np.sign(v)},
+        {"normal_load": 10.0},
+    )
     assert log.velocity_derived and log.units["velocity"] == "m/s"
     assert np.max(np.abs(log.v[100:-100] - v[100:-100])) < 0.01 * np.max(np.abs(v))
     text = format_log(log, columns={k: c for k, c in log.columns.items() if k != "velocity"})
@@ -556,8 +593,10 @@ def test_from_arrays_validates() -> None:
 
 def test_format_log_round_trip_with_units() -> None:
     log = parse_log_text(VALID)
-    for units, delimiter in [(None, ","), ({"position": "in", "friction_force": "lbf",
-                                            "time": "ms"}, ";")]:
+    for units, delimiter in [
+        (None, ","),
+        ({"position": "in", "friction_force": "lbf", "time": "ms"}, ";"),
+    ]:
         text = format_log(log, units=units, delimiter=delimiter)
         back = parse_log_text(text)
         assert back.meta == log.meta and back.kind == log.kind
@@ -583,8 +622,12 @@ def tribometer_arrays(draw: st.DrawFn) -> dict[str, np.ndarray]:
     force = draw(st.lists(finite, min_size=n, max_size=n))
     normal = draw(st.lists(finite, min_size=n, max_size=n))
     v = np.array(speed) * np.array(sign) * 1e-3
-    return {"time": np.cumsum(steps), "velocity": v, "normal_force": np.array(normal),
-            "friction_force": np.array(force) * np.sign(v)}
+    return {
+        "time": np.cumsum(steps),
+        "velocity": v,
+        "normal_force": np.array(normal),
+        "friction_force": np.array(force) * np.sign(v),
+    }
 
 
 @settings(max_examples=100, deadline=None)
@@ -605,11 +648,17 @@ _NASTY = list(",;\t\n\r#[]:-.eE0123456789 \ufeff\x00") + ["nan", "inf", "[", "ki
 @st.composite
 def mutated_logs(draw: st.DrawFn) -> str:
     text = draw(st.sampled_from([VALID, SHAKER, CURVE, UNSIGNED]))
-    operations = draw(st.lists(st.tuples(
-        st.sampled_from(["delete_line", "delete_char", "insert", "duplicate_line"]),
-        st.integers(0, 10_000),
-        st.one_of(st.sampled_from(_NASTY), st.characters()),
-    ), min_size=1, max_size=8))
+    operations = draw(
+        st.lists(
+            st.tuples(
+                st.sampled_from(["delete_line", "delete_char", "insert", "duplicate_line"]),
+                st.integers(0, 10_000),
+                st.one_of(st.sampled_from(_NASTY), st.characters()),
+            ),
+            min_size=1,
+            max_size=8,
+        )
+    )
     for op, position, char in operations:
         lines = text.split("\n")
         if op == "delete_line":
@@ -621,7 +670,7 @@ def mutated_logs(draw: st.DrawFn) -> str:
             text = "\n".join(lines)
         elif op == "delete_char" and text:
             index = position % len(text)
-            text = text[:index] + text[index + 1:]
+            text = text[:index] + text[index + 1 :]
         else:
             index = position % (len(text) + 1)
             text = text[:index] + char + text[index:]
@@ -640,8 +689,9 @@ def _parses_or_log_format_error(text: str, **kwargs: bool) -> None:
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_logs(), st.booleans(), st.booleans())
-def test_mutated_logs_parse_or_raise_log_format_error(text: str, unsigned: bool,
-                                                      drop: bool) -> None:
+def test_mutated_logs_parse_or_raise_log_format_error(
+    text: str, unsigned: bool, drop: bool
+) -> None:
     _parses_or_log_format_error(text, unsigned_force=unsigned, drop_nan=drop)
 
 
@@ -653,8 +703,9 @@ def test_arbitrary_text_parses_or_raises_log_format_error(text: str) -> None:
 
 @settings(max_examples=50, deadline=None)
 @given(st.binary())
-def test_arbitrary_bytes_read_or_raise_log_format_error(tmp_path_factory: pytest.TempPathFactory,
-                                                        raw: bytes) -> None:
+def test_arbitrary_bytes_read_or_raise_log_format_error(
+    tmp_path_factory: pytest.TempPathFactory, raw: bytes
+) -> None:
     path = tmp_path_factory.mktemp("fuzz") / "fuzz.csv"
     path.write_bytes(raw)
     try:
@@ -670,10 +721,17 @@ def test_reads_47000_rows_fast(tmp_path: Path, rng: np.random.Generator) -> None
     n = 47_000
     t = np.arange(n) * 1e-3
     v = 1e-3 * np.cos(2 * np.pi * t)
-    log = Log.from_arrays("tribometer", {
-        "time": t, "position": 1e-3 / (2 * np.pi) * np.sin(2 * np.pi * t), "velocity": v,
-        "normal_force": 40 + rng.normal(0, 0.1, n), "friction_force": 12 * np.sign(v),
-        "stage": np.repeat(np.arange(47.0), 1000)})
+    log = Log.from_arrays(
+        "tribometer",
+        {
+            "time": t,
+            "position": 1e-3 / (2 * np.pi) * np.sin(2 * np.pi * t),
+            "velocity": v,
+            "normal_force": 40 + rng.normal(0, 0.1, n),
+            "friction_force": 12 * np.sign(v),
+            "stage": np.repeat(np.arange(47.0), 1000),
+        },
+    )
     path = write(tmp_path, format_log(log), "big.csv")
     read_log(write(tmp_path, VALID, "warm.csv"))  # the unit registry is built once, lazily
     start = time.perf_counter()

@@ -98,12 +98,14 @@ def test_scalar_kernels_equal_references(rng):
     for s in speed:
         assert static.stribeck_kernel(s, 0.2, 0.35, 1e-3, 1.3) == pytest.approx(
             static.stribeck_ref(np.array([s]), dict(mu_c=0.2, mu_s=0.35, v_s=1e-3, delta=1.3))[0],
-            rel=1e-13)
+            rel=1e-13,
+        )
     for alpha in (0.5, 1.0, 2.2):
         for _ in range(50):
             f, lvl, dx = rng.uniform(-10, 10), rng.uniform(1, 10), rng.normal(0, 1e-4)
             assert dynamic.dahl_step(f, lvl, dx, 1e5, alpha) == pytest.approx(
-                dynamic._dahl_step_ref(f, lvl, dx, 1e5, alpha), rel=1e-12, abs=1e-12)
+                dynamic._dahl_step_ref(f, lvl, dx, 1e5, alpha), rel=1e-12, abs=1e-12
+            )
 
 
 @pytest.mark.parametrize("alpha", [0.6, 1.0, 1.8])
@@ -149,8 +151,16 @@ def test_lugre_and_aging_law_match_fine_integration():
 
     theta0 = 2e-5 / max(abs(v[0]), v_eps)
     mu0 = 0.3 + 0.01 * np.log(max(abs(v[0]), v_eps) / 1e-3) + 0.015 * np.log(1e-3 * theta0 / 2e-5)
-    sol = solve_ivp(rhs, (0, t[-1]), [0.0 * mu0, theta0], t_eval=t, method="LSODA",
-                    rtol=1e-9, atol=[1e-12, 1e-9], max_step=2e-4)
+    sol = solve_ivp(
+        rhs,
+        (0, t[-1]),
+        [0.0 * mu0, theta0],
+        t_eval=t,
+        method="LSODA",
+        rtol=1e-9,
+        atol=[1e-12, 1e-9],
+        max_step=2e-4,
+    )
     ref = 2e4 * sol.y[0]
     err = np.max(np.abs(ours[200:] - ref[200:])) / 12.0
     assert err < 1e-2, f"LuGre+aging vs LSODA: max error {err:.2e} of the level"
@@ -162,16 +172,19 @@ class TestSpecGrammar:
         assert parse_spec("dahl").spec == "coulomb+dahl"
         assert parse_spec("OFFSET+Coulomb").spec == "coulomb+offset"
 
-    @pytest.mark.parametrize("bad,msg", [
-        ("", "empty"),
-        ("stribeck+", "empty term"),
-        ("stribeck+coulomb", "one level"),
-        ("dahl+lugre", "one dynamics"),
-        ("viscous+viscous", "twice"),
-        ("frobnicate", "unknown term"),
-        ("stribeck*viscous", "not a term name"),
-        ("__import__('os')", "not a term name"),
-    ])
+    @pytest.mark.parametrize(
+        "bad,msg",
+        [
+            ("", "empty"),
+            ("stribeck+", "empty term"),
+            ("stribeck+coulomb", "one level"),
+            ("dahl+lugre", "one dynamics"),
+            ("viscous+viscous", "twice"),
+            ("frobnicate", "unknown term"),
+            ("stribeck*viscous", "not a term name"),
+            ("__import__('os')", "not a term name"),
+        ],
+    )
     def test_bad_specs(self, bad, msg):
         with pytest.raises(ModelSpecError, match=msg):
             parse_spec(bad)
@@ -202,8 +215,9 @@ def test_user_term_registers_and_evaluates(tmp_path, rng):
     series = _series(rng)
     vals = dict(mu_c=0.2, mu_s=0.3, v_s=1e-3, delta=1.0, c_q=1e5)
     f = model.evaluate(vals, series)
-    f0 = parse_spec("stribeck").evaluate({k: vals[k] for k in ("mu_c", "mu_s", "v_s", "delta")},
-                                         series)
+    f0 = parse_spec("stribeck").evaluate(
+        {k: vals[k] for k in ("mu_c", "mu_s", "v_s", "delta")}, series
+    )
     np.testing.assert_allclose(f - f0, 1e5 * series.v * np.abs(series.v), rtol=1e-10, atol=1e-12)
     # sse_batch works on the numpy path too
     P = np.array([model.vector(vals)] * 3)

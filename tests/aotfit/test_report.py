@@ -29,8 +29,9 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 @pytest.fixture(scope="module")
 def tri_logs():
-    return [synth.tribometer("stribeck+viscous", TRUTH, velocities_mm_s=V, stage_duration=30,
-                             seed=2)]
+    return [
+        synth.tribometer("stribeck+viscous", TRUTH, velocities_mm_s=V, stage_duration=30, seed=2)
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -101,10 +102,21 @@ def test_report_loads_in_headless_chromium(diag, shaker_diag, tmp_path):
         page = tmp_path / f"{name}.html"
         page.write_text(html.replace("<head>", "<head>" + _CHECK, 1), encoding="utf-8")
         profile = tmp_path / f"profile-{name}"
-        cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-               "--no-first-run", "--disable-background-networking", "--disable-component-update",
-               "--disable-sync", f"--user-data-dir={profile}", "--virtual-time-budget=10000",
-               "--dump-dom", page.as_uri()]
+        cmd = [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={profile}",
+            "--virtual-time-budget=10000",
+            "--dump-dom",
+            page.as_uri(),
+        ]
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
         assert out.returncode == 0, out.stderr[-2000:]
         m = re.search(r"images=(\d+) bad=(\d+) errors=(\d+)", out.stdout)
@@ -112,6 +124,9 @@ def test_report_loads_in_headless_chromium(diag, shaker_diag, tmp_path):
         assert int(m.group(1)) == n_img >= 3
         assert m.group(2) == "0" and m.group(3) == "0"
         shot = tmp_path / f"{name}.png"
-        subprocess.run(cmd[:-2] + [f"--screenshot={shot}", "--window-size=1000,1400",
-                                   page.as_uri()], capture_output=True, timeout=120)
+        subprocess.run(
+            cmd[:-2] + [f"--screenshot={shot}", "--window-size=1000,1400", page.as_uri()],
+            capture_output=True,
+            timeout=120,
+        )
         assert shot.exists() and shot.stat().st_size > 10_000

@@ -16,8 +16,9 @@ V = (0.1, 0.3, 1.0, 3.0, 6.0)
 
 @pytest.fixture(scope="module")
 def tri():
-    data = prepare([synth.tribometer("stribeck", S, velocities_mm_s=V, stage_duration=30,
-                                     noise=0.0)])
+    data = prepare(
+        [synth.tribometer("stribeck", S, velocities_mm_s=V, stage_duration=30, noise=0.0)]
+    )
     pred = parse_spec("stribeck").evaluate(S, data.series)
     return data, pred
 
@@ -90,9 +91,15 @@ def test_replicate_scatter_is_named_when_the_logs_differ_in_level():
     truth = dict(mu_c=0.2, mu_s=0.28, v_s=1e-3, delta=1.0)
 
     def regions(scales):
-        logs = [synth.tribometer("stribeck", {k: (v * sc if k.startswith("mu") else v)
-                                              for k, v in truth.items()},
-                                 seed=i, stage_duration=8.0) for i, sc in enumerate(scales)]
+        logs = [
+            synth.tribometer(
+                "stribeck",
+                {k: (v * sc if k.startswith("mu") else v) for k, v in truth.items()},
+                seed=i,
+                stage_duration=8.0,
+            )
+            for i, sc in enumerate(scales)
+        ]
         data = prepare(logs)
         res = fit("stribeck", data, seed=0)
         return where(data, res.residuals)

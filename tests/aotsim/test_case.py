@@ -145,19 +145,35 @@ def test_bundled_jhw_x():
 @pytest.mark.parametrize(
     ("old", "new", "key", "match"),
     [
-        ("frequency = \"16 Hz\"", "frequncy = \"16 Hz\"", "oscillator.frequncy",
-         "did you mean 'frequency'"),
-        ("frequency = \"16 Hz\"", "frequency = \"30 kN\"", "oscillator.frequency", "dimension"),
-        ("rop = \"14.25 m/h\"", "", "operation.rop", "required key missing"),
-        ("target_inclination = \"90 deg\"", "target_inclination = 90",
-         "well.target_inclination", "deg"),
-        ("density = \"1.35 g/cm^3\"", "density = \"1.35 g/cm^3\"\ncolour = 1", "fluid.colour",
-         "unknown key"),
-        ("[numerics]", "[numerics]\naveraging_cycles = 2.5", "numerics.averaging_cycles",
-         "integer"),
-        ("id = \"2.75 in\"", "id = \"7 in\"", "string.sections[0]", "smaller than od"),
-        ("length = \"200 m\"", "", "string.sections[0].length", "required"),
-        ("[friction]", "[friction]\ncontact = \"stiff\"", "friction.contact", "soft_string"),
+        (
+            'frequency = "16 Hz"',
+            'frequncy = "16 Hz"',
+            "oscillator.frequncy",
+            "did you mean 'frequency'",
+        ),
+        ('frequency = "16 Hz"', 'frequency = "30 kN"', "oscillator.frequency", "dimension"),
+        ('rop = "14.25 m/h"', "", "operation.rop", "required key missing"),
+        (
+            'target_inclination = "90 deg"',
+            "target_inclination = 90",
+            "well.target_inclination",
+            "deg",
+        ),
+        (
+            'density = "1.35 g/cm^3"',
+            'density = "1.35 g/cm^3"\ncolour = 1',
+            "fluid.colour",
+            "unknown key",
+        ),
+        (
+            "[numerics]",
+            "[numerics]\naveraging_cycles = 2.5",
+            "numerics.averaging_cycles",
+            "integer",
+        ),
+        ('id = "2.75 in"', 'id = "7 in"', "string.sections[0]", "smaller than od"),
+        ('length = "200 m"', "", "string.sections[0].length", "required"),
+        ("[friction]", '[friction]\ncontact = "stiff"', "friction.contact", "soft_string"),
     ],
 )
 def test_case_errors_name_key_and_file(tmp_path, old, new, key, match):
@@ -171,16 +187,18 @@ def test_case_errors_name_key_and_file(tmp_path, old, new, key, match):
 
 def test_bad_survey_names_survey_file_and_line(tmp_path):
     (tmp_path / "s.csv").write_text("md [m], inc [deg], azi [deg]\n0,0,0\n100,0,0\n100,3,0\n")
-    text = UNITS.replace("kickoff_depth = \"3020 m\"\nbuild_rate = \"5 deg/(30 m)\"\n"
-                         "target_inclination = \"90 deg\"\ntotal_depth = \"5.52 km\"\n",
-                         "survey = \"s.csv\"\n")
+    text = UNITS.replace(
+        'kickoff_depth = "3020 m"\nbuild_rate = "5 deg/(30 m)"\n'
+        'target_inclination = "90 deg"\ntotal_depth = "5.52 km"\n',
+        'survey = "s.csv"\n',
+    )
     with pytest.raises(CaseError, match="increasing") as info:
         _case(tmp_path, text)
     assert info.value.file == str(tmp_path / "s.csv") and info.value.line == 4
 
 
 def test_survey_and_sections_are_exclusive(tmp_path):
-    text = UNITS.replace("[well]\n", "[well]\nsurvey = \"s.csv\"\n")
+    text = UNITS.replace("[well]\n", '[well]\nsurvey = "s.csv"\n')
     with pytest.raises(CaseError, match="either survey") as info:
         _case(tmp_path, text)
     assert info.value.key.startswith("well.")
@@ -188,12 +206,15 @@ def test_survey_and_sections_are_exclusive(tmp_path):
 
 def test_survey_case(tmp_path):
     well = load_case(JHW_X).well
-    rows = "\n".join(f"{m},{math.degrees(i)},{math.degrees(a)}"
-                     for m, i, a in zip(well.md, well.inc, well.azi))
+    rows = "\n".join(
+        f"{m},{math.degrees(i)},{math.degrees(a)}" for m, i, a in zip(well.md, well.inc, well.azi)
+    )
     (tmp_path / "s.csv").write_text("md [m], inc [deg], azi [deg]\n" + rows + "\n")
-    text = UNITS.replace("kickoff_depth = \"3020 m\"\nbuild_rate = \"5 deg/(30 m)\"\n"
-                         "target_inclination = \"90 deg\"\ntotal_depth = \"5.52 km\"\n",
-                         "survey = \"s.csv\"\n")
+    text = UNITS.replace(
+        'kickoff_depth = "3020 m"\nbuild_rate = "5 deg/(30 m)"\n'
+        'target_inclination = "90 deg"\ntotal_depth = "5.52 km"\n',
+        'survey = "s.csv"\n',
+    )
     case = _case(tmp_path, text)
     assert np.allclose(case.well.tvd, well.tvd)
     assert case.well.source == str(tmp_path / "s.csv")
@@ -209,8 +230,13 @@ def test_replace_builds_a_new_validated_case():
     new = case.replace({"oscillator.force_amplitude": 20e3})
     assert new.oscillator.force_amplitude == 20e3 and case.oscillator.force_amplitude == 30e3
     assert new.well == case.well and new.string == case.string
-    other = case.replace(**{"oscillator.frequency": "20 Hz", "string.sections[0].od": "6.75 in",
-                            "well.total_depth": "5000 m"})
+    other = case.replace(
+        **{
+            "oscillator.frequency": "20 Hz",
+            "string.sections[0].od": "6.75 in",
+            "well.total_depth": "5000 m",
+        }
+    )
     assert other.oscillator.frequency == 20
     assert other.string.sections[0].od == pytest.approx(6.75 * 0.0254)
     assert other.string.total_length == pytest.approx(5000)  # top pipe re-fitted
@@ -285,8 +311,10 @@ def test_per_fluid_tables_override_the_base_fluid(tmp_path):
 
     src = Path(__file__).resolve().parents[2] / "datasets" / "wells" / "jhw-x.toml"
     raw = tomllib.loads(src.read_text())
-    raw["fluids"] = {"WBM": {"viscosity": "15 cP"}, "BRINE": {"shear_coefficient": 2.0,
-                                                             "density": "1.1 g/cm^3"}}
+    raw["fluids"] = {
+        "WBM": {"viscosity": "15 cP"},
+        "BRINE": {"shear_coefficient": 2.0, "density": "1.1 g/cm^3"},
+    }
     case = build_case(raw, src)
     assert case.fluid_names == ("WBM", "BRINE")
     wbm = case.for_fluid("WBM").fluid

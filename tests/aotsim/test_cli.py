@@ -11,22 +11,43 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 JHW = ROOT / "datasets" / "wells" / "jhw-x.toml"
-RUN_KEYS = {"delta_wob_N", "vibration_length_m", "hookload_pre_N", "hookload_avg_N", "wob_N",
-            "friction_pre_N", "friction_avg_N", "nodes", "steps", "dt_s", "ds_m", "simulated_s",
-            "elapsed_s", "node_updates_per_s", "friction_model", "params_source"}
+RUN_KEYS = {
+    "delta_wob_N",
+    "vibration_length_m",
+    "hookload_pre_N",
+    "hookload_avg_N",
+    "wob_N",
+    "friction_pre_N",
+    "friction_avg_N",
+    "nodes",
+    "steps",
+    "dt_s",
+    "ds_m",
+    "simulated_s",
+    "elapsed_s",
+    "node_updates_per_s",
+    "friction_model",
+    "params_source",
+}
 
 
 def _cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "aotsim.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "aotsim.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+    )
 
 
 @pytest.fixture(scope="module")
 def small_case(tmp_path_factory):
     """JHW-X with a coarse grid and a short run (the CLI path, not the physics, is tested)."""
     text = JHW.read_text()
-    text = text.replace('ds = "0.6 m"', 'ds = "6 m"').replace('settle_time = "5 s"',
-                                                             'settle_time = "1 s"')
+    text = text.replace('ds = "0.6 m"', 'ds = "6 m"').replace(
+        'settle_time = "5 s"', 'settle_time = "1 s"'
+    )
     text = text.replace("averaging_cycles = 10", "averaging_cycles = 4")
     p = tmp_path_factory.mktemp("case") / "small.toml"
     p.write_text(text)
@@ -42,20 +63,36 @@ def test_run_json_is_one_object(small_case, tmp_path):
     assert out["delta_wob_N"] > 0 and out["ds_m"] == pytest.approx(6.0, rel=0.01)
     assert r.stderr == "", r.stderr  # silent: no progress bar under --json
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == [
-        "histories.png", "profiles.png", "velocity_envelope.png"]
+        "histories.png",
+        "profiles.png",
+        "velocity_envelope.png",
+    ]
 
 
 def test_run_with_parameter_set_file(small_case, tmp_path):
-    sets = {"format": "aotkit-parameter-sets", "version": 1, "sets": [{
-        "combo": "G105/OBM/shale", "steel": "G105", "fluid": "OBM", "rock": "shale",
-        "model": "stribeck+dahl",
-        "params": {"mu_c": {"value": 0.2, "stderr": 0.01, "unit": "-"},
-                   "mu_s": {"value": 0.28, "stderr": 0.01, "unit": "-"},
-                   "v_s": {"value": 2e-3, "stderr": 1e-4, "unit": "m/s"},
-                   "delta": {"value": 1.0, "stderr": 0.1, "unit": "-"},
-                   "sigma0": {"value": 1e6, "stderr": 1e4, "unit": "N/m"},
-                   "alpha": {"value": 1.0, "stderr": 0.1, "unit": "-"}},
-        "constants": {"n_ref": 500.0}, "provenance": {}}]}
+    sets = {
+        "format": "aotkit-parameter-sets",
+        "version": 1,
+        "sets": [
+            {
+                "combo": "G105/OBM/shale",
+                "steel": "G105",
+                "fluid": "OBM",
+                "rock": "shale",
+                "model": "stribeck+dahl",
+                "params": {
+                    "mu_c": {"value": 0.2, "stderr": 0.01, "unit": "-"},
+                    "mu_s": {"value": 0.28, "stderr": 0.01, "unit": "-"},
+                    "v_s": {"value": 2e-3, "stderr": 1e-4, "unit": "m/s"},
+                    "delta": {"value": 1.0, "stderr": 0.1, "unit": "-"},
+                    "sigma0": {"value": 1e6, "stderr": 1e4, "unit": "N/m"},
+                    "alpha": {"value": 1.0, "stderr": 0.1, "unit": "-"},
+                },
+                "constants": {"n_ref": 500.0},
+                "provenance": {},
+            }
+        ],
+    }
     f = tmp_path / "sets.json"
     f.write_text(json.dumps(sets))
     r = _cli("run", small_case, "--params", f, "--json")
@@ -68,13 +105,16 @@ def test_run_with_parameter_set_file(small_case, tmp_path):
     assert len(r2.stderr.strip().splitlines()) == 1 and "X/Y/Z" in r2.stderr
 
 
-@pytest.mark.parametrize("args,needle", [
-    (("run", "missing.toml"), "missing.toml"),
-    (("run", "{case}", "--combo", "a/b/c"), "--combo"),
-    (("run", "{case}", "--bogus"), "bogus"),
-    (("run", "{unstable}", "--json"), "CFL"),
-    (("hookload", "{badkey}"), "ds_typo"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (("run", "missing.toml"), "missing.toml"),
+        (("run", "{case}", "--combo", "a/b/c"), "--combo"),
+        (("run", "{case}", "--bogus"), "bogus"),
+        (("run", "{unstable}", "--json"), "CFL"),
+        (("hookload", "{badkey}"), "ds_typo"),
+    ],
+)
 def test_bad_input_one_line_exit_2(small_case, tmp_path, args, needle):
     unstable = tmp_path / "unstable.toml"
     unstable.write_text(JHW.read_text().replace('ds = "0.6 m"', 'ds = "0.6 m"\ndt = 1.25e-4'))

@@ -25,12 +25,20 @@ MODES = ("trip_in", "trip_out", "drilling")
 
 def _straight_case(tmp_path: Path, inc_deg: float, mu: float = 0.0):
     (tmp_path / "s.csv").write_text(
-        f"md [m],inc [deg],azi [deg]\n0,{inc_deg},30\n2000,{inc_deg},30\n")
+        f"md [m],inc [deg],azi [deg]\n0,{inc_deg},30\n2000,{inc_deg},30\n"
+    )
     case = load_case(JHW_X)
-    return case.replace({"well.survey": str(tmp_path / "s.csv"), "well.kickoff_depth": None,
-                         "well.build_rate": None, "well.target_inclination": None,
-                         "well.total_depth": None, "well.azimuth": None,
-                         "friction.params.mu_c": mu})
+    return case.replace(
+        {
+            "well.survey": str(tmp_path / "s.csv"),
+            "well.kickoff_depth": None,
+            "well.build_rate": None,
+            "well.target_inclination": None,
+            "well.total_depth": None,
+            "well.azimuth": None,
+            "friction.params.mu_c": mu,
+        }
+    )
 
 
 def test_vertical_no_friction_is_buoyed_weight(tmp_path):
@@ -43,7 +51,8 @@ def test_vertical_no_friction_is_buoyed_weight(tmp_path):
         assert np.allclose(prof.normal_force, 0.0)
     # Bit shallower than the collar length: only (part of) the collars hang.
     assert static_profile(case, "trip_in", depth=150).hookload == pytest.approx(
-        G * BF * 150 * case.string.sections[0].linear_mass, rel=1e-12)
+        G * BF * 150 * case.string.sections[0].linear_mass, rel=1e-12
+    )
 
 
 @pytest.mark.parametrize("contact", ["soft_string", "johancsik", "study"])
@@ -53,20 +62,26 @@ def test_straight_slant_hole_is_analytic(tmp_path, contact):
     q = [G * BF * case.string.sections[0].linear_mass, G * BF * 32.6]
     lengths = [200.0, 1800.0]
     for mode, sign in (("trip_out", 1), ("trip_in", -1)):
-        expected = sum(w * (math.cos(theta) + sign * mu * math.sin(theta)) * L
-                       for w, L in zip(q, lengths))
+        expected = sum(
+            w * (math.cos(theta) + sign * mu * math.sin(theta)) * L for w, L in zip(q, lengths)
+        )
         assert static_profile(case, mode, contact=contact).hookload == pytest.approx(
-            expected, rel=1e-10)
+            expected, rel=1e-10
+        )
     drilling = static_profile(case, "drilling", contact=contact)
     assert drilling.hookload == pytest.approx(
         sum(w * (math.cos(theta) - mu * math.sin(theta)) * L for w, L in zip(q, lengths)) - 50e3,
-        rel=1e-10)
+        rel=1e-10,
+    )
     assert drilling.bit_force == -50e3
     # Profile: T(s) = q (cos θ - μ sin θ)(L - s) - WOB in the pipe.
     s = drilling.s
     in_dp = s < 1800
-    analytic = (q[1] * (math.cos(theta) - mu * math.sin(theta)) * (1800 - s[in_dp])
-                + q[0] * (math.cos(theta) - mu * math.sin(theta)) * 200 - 50e3)
+    analytic = (
+        q[1] * (math.cos(theta) - mu * math.sin(theta)) * (1800 - s[in_dp])
+        + q[0] * (math.cos(theta) - mu * math.sin(theta)) * 200
+        - 50e3
+    )
     assert np.allclose(drilling.tension[in_dp], analytic, rtol=1e-10)
     assert np.allclose(drilling.friction, -mu * drilling.q * math.sin(theta))
 
@@ -77,9 +92,11 @@ def test_contact_force_forms():
     s = math.sin(0.8)
     assert contact_force(t, q, inc, dinc, dazi, "study") == pytest.approx(q * s)
     assert contact_force(t, q, inc, dinc, dazi, "johancsik") == pytest.approx(
-        np.hypot(t * dazi * s, t * dinc + q * s))
+        np.hypot(t * dazi * s, t * dinc + q * s)
+    )
     assert contact_force(t, q, inc, dinc, dazi, "soft_string") == pytest.approx(
-        np.hypot(t * dazi * s, t * dinc - q * s))
+        np.hypot(t * dazi * s, t * dinc - q * s)
+    )
     with pytest.raises(ValueError):
         contact_force(t, q, inc, dinc, dazi, "stiff")
 
@@ -127,25 +144,35 @@ def _welleng_hookloads(case, station_step: float = 10.0) -> dict[str, float]:
     sh = welleng.survey.SurveyHeader()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        survey = welleng.survey.Survey(md=md, inc=np.degrees(well.inclination(md)),
-                                       azi=np.degrees(well.azimuth(md)), header=sh, deg=True)
+        survey = welleng.survey.Survey(
+            md=md,
+            inc=np.degrees(well.inclination(md)),
+            azi=np.degrees(well.azimuth(md)),
+            header=sh,
+            deg=True,
+        )
         td_md = well.total_depth
         bore = welleng.architecture.WellBore("hole", 0.0, td_md, method="top_down")
-        bore.add_section(id=well.hole_diameter, bottom=td_md,
-                         coeff_friction_sliding=case.friction.mu)
+        bore.add_section(
+            id=well.hole_diameter, bottom=td_md, coeff_friction_sliding=case.friction.mu
+        )
         bha = welleng.architecture.BHA("string", 0.0, td_md)
         for k, sec in enumerate(case.string.sections):  # bottom up; the last fills to the top
-            kw = dict(od=sec.od, id=sec.id, unit_weight=sec.linear_mass * G,
-                      density=sec.density / 1000.0)
+            kw = dict(
+                od=sec.od, id=sec.id, unit_weight=sec.linear_mass * G, density=sec.density / 1000.0
+            )
             if k < len(case.string.sections) - 1:
                 kw["length"] = sec.length
             bha.add_section(**kw)
         wob = case.operation.wob
-        td = TorqueDrag(survey, bore, bha, fluid_density=case.fluid.density / 1000.0,
-                        wob=wob, tob=1.0)
-    return {"trip_out": float(td.tension["pickup"][0]),
-            "trip_in": float(td.tension["slackoff"][0]),
-            "drilling": float(td.tension["sliding"][0])}
+        td = TorqueDrag(
+            survey, bore, bha, fluid_density=case.fluid.density / 1000.0, wob=wob, tob=1.0
+        )
+    return {
+        "trip_out": float(td.tension["pickup"][0]),
+        "trip_in": float(td.tension["slackoff"][0]),
+        "drilling": float(td.tension["sliding"][0]),
+    }
 
 
 @pytest.mark.parametrize("survey", ["jhw-x", "turning"])

@@ -79,9 +79,17 @@ def test_elementwise_dahl_lugre_match_kernels(rng):
 def test_1_step_arrives_after_L_over_c():
     L = 1000.0
     ch = solver.straight_chain(L, 1.0, q=0.0, ea=EA, linear_mass=RHOA)
-    pb, r = _run(ch, FRICTIONLESS, solver.Drive(v_rop=0.01, wob=0.0, frequency=1.0),
-                 u0=np.zeros(ch.n), v0=np.r_[0.01, np.zeros(ch.n - 1)], settle_time=0.0,
-                 averaging_cycles=1, simulate_time=0.35, records_per_period=10**9)
+    pb, r = _run(
+        ch,
+        FRICTIONLESS,
+        solver.Drive(v_rop=0.01, wob=0.0, frequency=1.0),
+        u0=np.zeros(ch.n),
+        v0=np.r_[0.01, np.zeros(ch.n - 1)],
+        settle_time=0.0,
+        averaging_cycles=1,
+        simulate_time=0.35,
+        records_per_period=10**9,
+    )
     t = r.t + pb.dt / 2  # velocities live at half steps
     vb = r.signals["bit_velocity"]
     k = int(np.argmax(vb > 0.01))  # free end: velocity doubles to 0.02 on arrival
@@ -100,14 +108,22 @@ def test_2_energy_constant_without_friction_and_damping():
     energies = []
 
     def energy(st):
-        u = st.U[1:ch.n + 1]
+        u = st.U[1 : ch.n + 1]
         kin = 0.5 * np.sum(ch.mass * st.v**2)
         pot = 0.5 * np.sum(ch.k_right[:-1] * np.diff(u) ** 2)
         energies.append((kin, pot, st.v.copy(), u.copy()))
 
-    pb, r = _run(ch, FRICTIONLESS, solver.Drive(v_rop=0.0, wob=0.0, frequency=1.0 / transit),
-                 u0=u0, v0=np.zeros(ch.n), observer=energy, chunk=1, settle_time=0.0,
-                 averaging_cycles=20)
+    pb, r = _run(
+        ch,
+        FRICTIONLESS,
+        solver.Drive(v_rop=0.0, wob=0.0, frequency=1.0 / transit),
+        u0=u0,
+        v0=np.zeros(ch.n),
+        observer=energy,
+        chunk=1,
+        settle_time=0.0,
+        averaging_cycles=20,
+    )
     # leapfrog's conserved energy: ½Σm·v(n-½)·v(n+½) + ½Σk·(ΔU(n))²
     e = []
     for (k0, p0, v0, u0_), (k1, p1, v1, u1) in zip(energies[:-1], energies[1:]):
@@ -122,8 +138,13 @@ def test_2_energy_constant_without_friction_and_damping():
 def test_3_vertical_hanging_string_matches_closed_form():
     L, ds, q = 1500.0, 5.0, 280.0
     ch = solver.straight_chain(L, ds, q=q, ea=EA, linear_mass=RHOA)
-    pb, r = _run(ch, FRICTIONLESS, solver.Drive(v_rop=0.0, wob=0.0, frequency=2.0),
-                 settle_time=0.5, averaging_cycles=2)
+    pb, r = _run(
+        ch,
+        FRICTIONLESS,
+        solver.Drive(v_rop=0.0, wob=0.0, frequency=2.0),
+        settle_time=0.5,
+        averaging_cycles=2,
+    )
     s_mid = r.s_link
     t_exact = q * (L - s_mid)
     u_exact = q * (L * ch.s - ch.s**2 / 2) / EA
@@ -141,14 +162,21 @@ def test_4_horizontal_sliding_coulomb_gradient_mu_q():
     L, ds, q, mu = 800.0, 4.0, 300.0, 0.3
     ch = solver.straight_chain(L, ds, inclination=math.pi / 2, q=q, ea=EA, linear_mass=RHOA)
     wf = WallFriction(model="coulomb", mu_c=mu, mu_s=mu)
-    pb, r = _run(ch, wf, solver.Drive(v_rop=0.01, wob=10e3, frequency=2.0), settle_time=1.0,
-                 averaging_cycles=4, contact="study")
+    pb, r = _run(
+        ch,
+        wf,
+        solver.Drive(v_rop=0.01, wob=10e3, frequency=2.0),
+        settle_time=1.0,
+        averaging_cycles=4,
+        contact="study",
+    )
     grad = np.diff(r.tension_avg) / np.diff(r.s_link)
     inner = grad[2:-2]
     err = np.max(np.abs(inner / (mu * q) - 1))
     assert err < 1e-3, f"dT/ds in [{inner.min():.4f}, {inner.max():.4f}] vs mu*q = {mu * q}"
     assert abs(r.hookload_avg - (-10e3 - mu * q * L)) < 1e-3 * mu * q * L, (
-        f"hook load {r.hookload_avg:.1f} N vs {-10e3 - mu * q * L:.1f} N")
+        f"hook load {r.hookload_avg:.1f} N vs {-10e3 - mu * q * L:.1f} N"
+    )
 
 
 # ----------------------------------------------------------------------------- 5: refinement
@@ -163,41 +191,84 @@ def test_5_refinement_cuts_error_about_four_times():
     errs = []
     for ds in (8.0, 4.0, 2.0):
         ch = solver.straight_chain(L, ds, q=0.0, ea=EA, linear_mass=RHOA)
-        u_ex = lambda t: A * math.sin(omega * t) * np.cos(kw * (L - ch.s)) / math.cos(kw * L)  # noqa
-        v_ex = lambda t: A * omega * math.cos(omega * t) * np.cos(kw * (L - ch.s)) / math.cos(kw * L)  # noqa
-        pb = solver.make_problem(ch, FRICTIONLESS, solver.Drive(v_rop=0.0, wob=0.0, frequency=3.0),
-                                 settle_time=0.0, averaging_cycles=3)
+        shape = np.cos(kw * (L - ch.s)) / math.cos(kw * L)
+
+        def u_ex(t, shape=shape):
+            return A * math.sin(omega * t) * shape
+
+        def v_ex(t, shape=shape):
+            return A * omega * math.cos(omega * t) * shape
+
+        pb = solver.make_problem(
+            ch,
+            FRICTIONLESS,
+            solver.Drive(v_rop=0.0, wob=0.0, frequency=3.0),
+            settle_time=0.0,
+            averaging_cycles=3,
+        )
         # drive the hook through the exact solution: run step by step via the numpy twin's layout
         consts, sc, ic, st = solver._arrays(pb)
-        st.U[1:ch.n + 1] = u_ex(0.0)
+        st.U[1 : ch.n + 1] = u_ex(0.0)
         st.v[:] = v_ex(0.5 * pb.dt)
         # the hook node is prescribed: we emulate U_h(t) by setting it after every step
         t_end = pb.n_steps
         for n in range(t_end):
             sc[6] = 0.0
-            solver._kernel(st.U, st.Ub, st.v, st.fs, st.dv, st.g, *consts, sc, ic, n, 1, st.rec,
-                           st.facc, st.uacc, st.vmin, st.vmax, st.acc, st.status)
+            solver._kernel(
+                st.U,
+                st.Ub,
+                st.v,
+                st.fs,
+                st.dv,
+                st.g,
+                *consts,
+                sc,
+                ic,
+                n,
+                1,
+                st.rec,
+                st.facc,
+                st.uacc,
+                st.vmin,
+                st.vmax,
+                st.acc,
+                st.status,
+            )
             st.U[1] = u_ex((n + 1) * pb.dt)[0]
-        err = np.max(np.abs(st.U[1:ch.n + 1] - u_ex(t_end * pb.dt))) / A
+        err = np.max(np.abs(st.U[1 : ch.n + 1] - u_ex(t_end * pb.dt))) / A
         errs.append(err)
     r1, r2 = errs[0] / errs[1], errs[1] / errs[2]
     assert 3.0 < r1 < 5.5 and 3.0 < r2 < 5.5, f"errors {errs}, ratios {r1:.2f}, {r2:.2f}"
 
 
 # ----------------------------------------------------------------------------- 6: no creep
-@pytest.mark.parametrize("wf", [
-    WallFriction(model="coulomb", mu_c=0.7, mu_s=0.7),
-    WallFriction(model="stribeck", mu_c=0.65, mu_s=0.8, v_s=1e-3, delta=1.0),
-], ids=["coulomb", "stribeck"])
+@pytest.mark.parametrize(
+    "wf",
+    [
+        WallFriction(model="coulomb", mu_c=0.7, mu_s=0.7),
+        WallFriction(model="stribeck", mu_c=0.65, mu_s=0.8, v_s=1e-3, delta=1.0),
+    ],
+    ids=["coulomb", "stribeck"],
+)
 def test_6_static_friction_holds_string_on_slope(wf):
     """Slope 30° from horizontal (tan = 0.577 < mu): after an initial slide, no creep."""
     L, ds = 300.0, 2.0
-    ch = solver.straight_chain(L, ds, inclination=math.radians(60.0), q=300.0, ea=EA,
-                               linear_mass=RHOA)
-    dr = solver.Drive(v_rop=0.0, wob=0.0, frequency=1.0, mode="force", rock_stiffness=0.0,
-                      hook_load=0.0)
-    pb, r = _run(ch, wf, dr, u0=np.zeros(ch.n), v0=np.full(ch.n, 2e-3), settle_time=1.0,
-                 averaging_cycles=10, contact="study")
+    ch = solver.straight_chain(
+        L, ds, inclination=math.radians(60.0), q=300.0, ea=EA, linear_mass=RHOA
+    )
+    dr = solver.Drive(
+        v_rop=0.0, wob=0.0, frequency=1.0, mode="force", rock_stiffness=0.0, hook_load=0.0
+    )
+    pb, r = _run(
+        ch,
+        wf,
+        dr,
+        u0=np.zeros(ch.n),
+        v0=np.full(ch.n, 2e-3),
+        settle_time=1.0,
+        averaging_cycles=10,
+        contact="study",
+    )
     t = r.t
     ub = r.signals["bit_displacement"]
     late = t >= 1.0
@@ -210,18 +281,33 @@ def test_6_static_friction_holds_string_on_slope(wf):
 # ----------------------------------------------------------------------------- 8: tool balance
 def _tool_case(f0, ds=2.0, v_rop=0.02, mu=0.25, backend="numba", mode="displacement"):
     L, q = 600.0, 300.0
-    ch = solver.straight_chain(L, ds, inclination=math.pi / 2, q=q, ea=EA, linear_mass=RHOA,
-                               tool_distance=100.0, tool_stiffness=5e8)
+    ch = solver.straight_chain(
+        L,
+        ds,
+        inclination=math.pi / 2,
+        q=q,
+        ea=EA,
+        linear_mass=RHOA,
+        tool_distance=100.0,
+        tool_stiffness=5e8,
+    )
     wf = WallFriction(model="coulomb", mu_c=mu, mu_s=mu)
-    return _run(ch, wf, solver.Drive(v_rop=v_rop, wob=20e3, force_amplitude=f0, frequency=16.0,
-                                     mode=mode), backend=backend, settle_time=1.0,
-                averaging_cycles=16, contact="study")
+    return _run(
+        ch,
+        wf,
+        solver.Drive(v_rop=v_rop, wob=20e3, force_amplitude=f0, frequency=16.0, mode=mode),
+        backend=backend,
+        settle_time=1.0,
+        averaging_cycles=16,
+        contact="study",
+    )
 
 
 def test_8_force_balance_at_tool_and_zero_excitation():
     pb, r = _tool_case(10e3)
     assert r.tool_balance_residual <= 1e-9 * 10e3, (
-        f"max |F_u - F_d - F_e| over all steps = {r.tool_balance_residual:.3e} N")
+        f"max |F_u - F_d - F_e| over all steps = {r.tool_balance_residual:.3e} N"
+    )
     sig = r.signals
     bal = sig["tool_force_upper"] - sig["tool_force_lower"] - sig["excitation"]
     assert np.max(np.abs(bal)) <= 1e-9 * 10e3, f"recorded balance residual {np.max(np.abs(bal))}"
@@ -230,7 +316,8 @@ def test_8_force_balance_at_tool_and_zero_excitation():
     assert gap < 0.1 * 10e3, f"|T_above - F_u| up to {gap:.1f} N for F_0 = 10 kN, ds = 2 m"
     pb0, r0 = _tool_case(0.0)
     assert abs(r0.delta_wob) < 1e-6 * r0.friction_pre_total, (
-        f"ΔWOB = {r0.delta_wob:.3e} N with F_0 = 0 (friction {r0.friction_pre_total:.1f} N)")
+        f"ΔWOB = {r0.delta_wob:.3e} N with F_0 = 0 (friction {r0.friction_pre_total:.1f} N)"
+    )
     assert r0.vibration_length == 0.0
 
 
@@ -239,35 +326,54 @@ MODELS = {
     "coulomb": WallFriction(model="coulomb", mu_c=0.25, mu_s=0.25),
     "stribeck_d1": WallFriction(model="stribeck", mu_c=0.2, mu_s=0.3, v_s=5e-3, delta=1.0),
     "stribeck_d17": WallFriction(model="stribeck", mu_c=0.2, mu_s=0.3, v_s=5e-3, delta=1.7),
-    "stribeck+viscous": WallFriction(model="stribeck+viscous", mu_c=0.2, mu_s=0.3, v_s=5e-3,
-                                     c_v_per_n=0.5),
+    "stribeck+viscous": WallFriction(
+        model="stribeck+viscous", mu_c=0.2, mu_s=0.3, v_s=5e-3, c_v_per_n=0.5
+    ),
     "dahl": WallFriction(model="coulomb+dahl", mu_c=0.25, mu_s=0.25, sigma0_per_n=2e4),
-    "stribeck+dahl_a2": WallFriction(model="stribeck+dahl", mu_c=0.2, mu_s=0.3, v_s=5e-3,
-                                     alpha=2.0, sigma0_per_n=2e4),
-    "lugre": WallFriction(model="stribeck+lugre", mu_c=0.2, mu_s=0.3, v_s=5e-3,
-                          sigma0_per_n=2e4, sigma1_per_n=0.05),
+    "stribeck+dahl_a2": WallFriction(
+        model="stribeck+dahl", mu_c=0.2, mu_s=0.3, v_s=5e-3, alpha=2.0, sigma0_per_n=2e4
+    ),
+    "lugre": WallFriction(
+        model="stribeck+lugre", mu_c=0.2, mu_s=0.3, v_s=5e-3, sigma0_per_n=2e4, sigma1_per_n=0.05
+    ),
 }
 
 
 # coulomb has no separate fast form: its exact path is the only one
-_KERNEL_CASES = [(n, f) for n in MODELS for f in (True, False)
-                 if f or MODELS[n].level_id != 0]
+_KERNEL_CASES = [(n, f) for n in MODELS for f in (True, False) if f or MODELS[n].level_id != 0]
 
 
-@pytest.mark.parametrize("name,fast", _KERNEL_CASES,
-                         ids=[f"{n}-{'fast' if f else 'exact'}" for n, f in _KERNEL_CASES])
+@pytest.mark.parametrize(
+    "name,fast", _KERNEL_CASES, ids=[f"{n}-{'fast' if f else 'exact'}" for n, f in _KERNEL_CASES]
+)
 def test_9_kernel_equals_numpy_twin(name, fast):
     wf = MODELS[name]
-    ch = solver.straight_chain(120.0, 2.0, inclination=math.radians(80), q=300.0, ea=EA,
-                               linear_mass=RHOA, tool_distance=40.0, tool_stiffness=5e8,
-                               shear_coefficient=20.0)
+    ch = solver.straight_chain(
+        120.0,
+        2.0,
+        inclination=math.radians(80),
+        q=300.0,
+        ea=EA,
+        linear_mass=RHOA,
+        tool_distance=40.0,
+        tool_stiffness=5e8,
+        shear_coefficient=20.0,
+    )
     outs = {}
     for mode in ("displacement", "force"):
-        dr = solver.Drive(v_rop=0.01, wob=5e3, force_amplitude=8e3, frequency=16.0, mode=mode,
-                          flow_velocity=-0.5, rock_stiffness=1e7)
+        dr = solver.Drive(
+            v_rop=0.01,
+            wob=5e3,
+            force_amplitude=8e3,
+            frequency=16.0,
+            mode=mode,
+            flow_velocity=-0.5,
+            rock_stiffness=1e7,
+        )
         for backend in ("numba", "numpy"):
-            pb = solver.make_problem(ch, wf, dr, settle_time=0.1, averaging_cycles=3, fast=fast,
-                                     contact="soft_string")
+            pb = solver.make_problem(
+                ch, wf, dr, settle_time=0.1, averaging_cycles=3, fast=fast, contact="soft_string"
+            )
             st, _ = solver.simulate(pb, backend)
             outs[mode, backend] = build_result(pb, st, 1.0)
         a, b = outs[mode, "numba"], outs[mode, "numpy"]
@@ -310,15 +416,25 @@ def test_11_case_and_params_errors(tmp_path):
         from_parameter_set({"model": "stribeck+dahl", "params": {"sigma0": {"value": 1e5}}})
     with pytest.raises(CaseError, match="rate_state"):
         from_parameter_set({"model": "coulomb+rate_state", "params": {}})
-    wf = from_parameter_set({"model": "stribeck+dahl", "params": {"mu_c": 0.2, "sigma0": 2e5},
-                             "constants": {"n_ref": 100.0}})
+    wf = from_parameter_set(
+        {
+            "model": "stribeck+dahl",
+            "params": {"mu_c": 0.2, "sigma0": 2e5},
+            "constants": {"n_ref": 100.0},
+        }
+    )
     assert wf.sigma0_per_n == pytest.approx(2e3), wf  # sigma0_wall = sigma0_lab·N/N_lab
 
 
 def test_blow_up_is_reported_with_step_and_node():
     ch = solver.straight_chain(100.0, 2.0, q=0.0, ea=EA, linear_mass=RHOA)
-    pb = solver.make_problem(ch, FRICTIONLESS, solver.Drive(v_rop=0.0, wob=0.0, frequency=10.0),
-                             settle_time=0.0, averaging_cycles=2)
+    pb = solver.make_problem(
+        ch,
+        FRICTIONLESS,
+        solver.Drive(v_rop=0.0, wob=0.0, frequency=10.0),
+        settle_time=0.0,
+        averaging_cycles=2,
+    )
     bad = solver.replace(pb, dt=pb.dt_max * 1.5)  # bypass the check on purpose
     with pytest.raises(SimulationError) as exc:
         solver.simulate(bad, u0=1e-6 * np.sin(np.arange(ch.n) * 3.0))

@@ -14,9 +14,16 @@ from aotsim.errors import CaseError
 from aotsim.sweep import grid, parse_vary, sweep
 
 SHORT = Path(__file__).with_name("data") / "short.toml"
-STRIBECK = {"model": "stribeck", "target": "coefficient",
-            "params": {"mu_c": {"value": 0.2}, "mu_s": {"value": 0.28},
-                       "v_s": {"value": 1e-3}, "delta": {"value": 1.0}}}
+STRIBECK = {
+    "model": "stribeck",
+    "target": "coefficient",
+    "params": {
+        "mu_c": {"value": 0.2},
+        "mu_s": {"value": 0.28},
+        "v_s": {"value": 1e-3},
+        "delta": {"value": 1.0},
+    },
+}
 
 
 @pytest.fixture(scope="module")
@@ -40,11 +47,14 @@ class TestParseVary:
         a = parse_vary("oscillator.frequency=8Hz,16Hz")
         b = parse_vary("oscillator.force_amplitude=10kN:30kN:3")
         pts = grid([a, b])
-        assert len(pts) == 6 and pts[0] == {"oscillator.frequency": 8.0,
-                                            "oscillator.force_amplitude": 10e3}
+        assert len(pts) == 6 and pts[0] == {
+            "oscillator.frequency": 8.0,
+            "oscillator.force_amplitude": 10e3,
+        }
 
-    @pytest.mark.parametrize("bad", ["nokey", "x=1kN:2m:3", "x=1kN:2kN", "x=1kN:2kN:zero",
-                                     "x=blorp:2:3"])
+    @pytest.mark.parametrize(
+        "bad", ["nokey", "x=1kN:2m:3", "x=1kN:2kN", "x=1kN:2kN:zero", "x=blorp:2:3"]
+    )
     def test_bad_vary(self, bad):
         with pytest.raises(CaseError):
             parse_vary(bad)
@@ -52,8 +62,10 @@ class TestParseVary:
 
 @pytest.mark.slow
 def test_two_worker_local_cluster_gives_exactly_the_serial_results(case):
-    varies = [parse_vary("oscillator.force_amplitude=10kN:30kN:3"),
-              parse_vary("oscillator.frequency=10Hz,20Hz")]
+    varies = [
+        parse_vary("oscillator.force_amplitude=10kN:30kN:3"),
+        parse_vary("oscillator.frequency=10Hz,20Hz"),
+    ]
     sets = {"G105/OBM/shale": STRIBECK, "G105/WBM/shale": STRIBECK}
     serial = sweep(case, varies, sets, workers=0)
     dist = sweep(case, varies, sets, workers=2)
@@ -88,15 +100,24 @@ def test_combo_table_lists_missing_combinations(case):
     assert len(table.missing) == 10 and set(table.missing) < set(ALL_COMBOS)
     d = table.to_dict()
     row = d["rows"][0]
-    assert set(row) >= {"steel", "fluid", "rock", "model", "delta_wob_N", "delta_wob_lo_N",
-                        "delta_wob_hi_N", "vibration_length_m"}
+    assert set(row) >= {
+        "steel",
+        "fluid",
+        "rock",
+        "model",
+        "delta_wob_N",
+        "delta_wob_lo_N",
+        "delta_wob_hi_N",
+        "vibration_length_m",
+    }
     assert row["delta_wob_N"] > 0
 
 
 def test_sampling_respects_bounds_and_covariance():
     cov = np.diag([1e-4, 1e-4, 1e-8, 1e-2])
-    pset = dict(STRIBECK, covariance={"names": ["mu_c", "mu_s", "v_s", "delta"],
-                                      "matrix": cov.tolist()})
+    pset = dict(
+        STRIBECK, covariance={"names": ["mu_c", "mu_s", "v_s", "delta"], "matrix": cov.tolist()}
+    )
     draws = sample_parameter_sets(pset, 400, seed=1)
     v_s = np.array([d["params"]["v_s"]["value"] for d in draws])
     mu_c = np.array([d["params"]["mu_c"]["value"] for d in draws])
@@ -123,4 +144,5 @@ def test_delta_wob_interval_shrinks_as_the_fit_noise_falls(case):
         assert r.delta_wob_lo_N <= r.delta_wob_N <= r.delta_wob_hi_N
     assert widths[0.005] < 0.5 * widths[0.04], (
         f"90 % interval of ΔWOB: {widths[0.04]:.1f} N at 4 % noise, "
-        f"{widths[0.005]:.1f} N at 0.5 % noise")
+        f"{widths[0.005]:.1f} N at 0.5 % noise"
+    )

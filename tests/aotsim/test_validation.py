@@ -33,9 +33,15 @@ def bundled_sets() -> dict[str, dict]:
     for e in json.loads((ROOT / "datasets" / "logs" / "truth.json").read_text()):
         if e["kind"] == "tribometer":
             acc[f"{e['steel']}/{e['fluid']}/{e['rock']}"].append(e["truth"])
-    return {c: {"model": "stribeck+viscous",
-                "params": {k: float(np.mean([d[k] for d in rows])) for k in rows[0]},
-                "constants": {"n_ref": 40.0}, "combo": c} for c, rows in acc.items()}
+    return {
+        c: {
+            "model": "stribeck+viscous",
+            "params": {k: float(np.mean([d[k] for d in rows])) for k in rows[0]},
+            "constants": {"n_ref": 40.0},
+            "combo": c,
+        }
+        for c, rows in acc.items()
+    }
 
 
 def _run(case, pset=None, over=None, **kw):
@@ -51,8 +57,9 @@ def _tool_amplitude(r) -> float:
 # --------------------------------------------------------------------------- (a)
 def test_a_coulomb_threshold_and_vibration_length():
     """ΔWOB ≈ 0 below the sliding velocity; the vibrating part grows with F0 and as v falls."""
-    case = load_case(SHORT).replace({"friction.model": "coulomb",
-                                     "friction.params": {"mu_c": 0.25}})
+    case = load_case(SHORT).replace(
+        {"friction.model": "coulomb", "friction.params": {"mu_c": 0.25}}
+    )
     v = case.operation.rop
     rows = {}
     for f0 in (500.0, 5e3, 20e3):
@@ -61,18 +68,21 @@ def test_a_coulomb_threshold_and_vibration_length():
     d_lo, l_lo, a_lo, r_lo = rows[500.0]
     d_mid, l_mid, a_mid, _ = rows[5e3]
     d_hi, l_hi, a_hi, _ = rows[20e3]
-    seen = (f"F0 0.5/5/20 kN: tool amplitude {a_lo * 1e3:.2f}/{a_mid * 1e3:.1f}/"
-            f"{a_hi * 1e3:.1f} mm/s vs v = {v * 1e3:.2f} mm/s; ΔWOB {d_lo:.2g}/{d_mid:.0f}/"
-            f"{d_hi:.0f} N; vibration length {l_lo:.0f}/{l_mid:.0f}/{l_hi:.0f} m")
+    seen = (
+        f"F0 0.5/5/20 kN: tool amplitude {a_lo * 1e3:.2f}/{a_mid * 1e3:.1f}/"
+        f"{a_hi * 1e3:.1f} mm/s vs v = {v * 1e3:.2f} mm/s; ΔWOB {d_lo:.2g}/{d_mid:.0f}/"
+        f"{d_hi:.0f} N; vibration length {l_lo:.0f}/{l_mid:.0f}/{l_hi:.0f} m"
+    )
     assert a_lo < v < a_mid, seen
     assert abs(d_lo) < 1e-6 * r_lo.friction_pre_total and l_lo == 0.0, seen
     assert d_mid > 0.01 * r_lo.friction_pre_total and d_hi > 2.0 * d_mid, seen
     assert l_hi > l_mid > 0.0, seen
     # lowering the sliding velocity lengthens the vibrating part (same F0 = 5 kN)
-    slow = _run(case, over={"oscillator.force_amplitude": 5e3,
-                            "operation.rop": "5 m/h"})
-    seen += f"; ROP 14.25 -> 5 m/h: length {l_mid:.0f} -> {slow.vibration_length:.0f} m, " \
-            f"ΔWOB {d_mid:.0f} -> {slow.delta_wob:.0f} N"
+    slow = _run(case, over={"oscillator.force_amplitude": 5e3, "operation.rop": "5 m/h"})
+    seen += (
+        f"; ROP 14.25 -> 5 m/h: length {l_mid:.0f} -> {slow.vibration_length:.0f} m, "
+        f"ΔWOB {d_mid:.0f} -> {slow.delta_wob:.0f} N"
+    )
     assert slow.vibration_length > 1.2 * l_mid and slow.delta_wob > d_mid, seen
 
 
@@ -84,9 +94,11 @@ def test_b_force_amplitude_beats_frequency():
     base = _run(case, pset)
     amp = _run(case, pset, over={"oscillator.force_amplitude": 1.5 * 20e3})
     freq = _run(case, pset, over={"oscillator.frequency": 1.5 * 16.0})
-    seen = (f"ΔWOB base (20 kN, 16 Hz) {base.delta_wob:.0f} N; F0 x1.5 {amp.delta_wob:.0f} N "
-            f"({amp.delta_wob / base.delta_wob:.2f}x); f x1.5 {freq.delta_wob:.0f} N "
-            f"({freq.delta_wob / base.delta_wob:.2f}x)")
+    seen = (
+        f"ΔWOB base (20 kN, 16 Hz) {base.delta_wob:.0f} N; F0 x1.5 {amp.delta_wob:.0f} N "
+        f"({amp.delta_wob / base.delta_wob:.2f}x); f x1.5 {freq.delta_wob:.0f} N "
+        f"({freq.delta_wob / base.delta_wob:.2f}x)"
+    )
     assert all(r.settled for r in (base, amp, freq)), seen
     assert amp.delta_wob > 1.3 * base.delta_wob, seen
     assert amp.delta_wob - base.delta_wob > 2.0 * abs(freq.delta_wob - base.delta_wob), seen
@@ -121,8 +133,14 @@ def test_c_fluids_rocks_steels(combo_rows):
     # 3. all far above the study's 2-10 kN (17.7 kN at most): 30 kN at 16 Hz on JHW-X
     assert lo > 25.0, table
     # 4. G105 and S135 differ little (S135's mu is 4 % higher)
-    for rest in ("OBM/sandstone", "OBM/shale", "OBM/limestone", "WBM/sandstone", "WBM/shale",
-                 "WBM/limestone"):
+    for rest in (
+        "OBM/sandstone",
+        "OBM/shale",
+        "OBM/limestone",
+        "WBM/sandstone",
+        "WBM/shale",
+        "WBM/limestone",
+    ):
         g, s = d[f"G105/{rest}"], d[f"S135/{rest}"]
         assert abs(g - s) < 0.06 * g, f"{rest}: G105 {g:.1f} vs S135 {s:.1f} kN; {table}"
 
@@ -136,12 +154,13 @@ def test_d_placement_optimum():
     dists = (100.0, 300.0, 800.0, 1600.0, 2400.0, 2800.0)
     res = {x: _run(case, pset, over={"oscillator.distance_from_bit": x}) for x in dists}
     d = {x: r.delta_wob / 1e3 for x, r in res.items()}
-    seen = "; ".join(f"{x:.0f} m: {v:.1f} kN (L_vib {res[x].vibration_length:.0f} m)"
-                     for x, v in d.items())
+    seen = "; ".join(
+        f"{x:.0f} m: {v:.1f} kN (L_vib {res[x].vibration_length:.0f} m)" for x, v in d.items()
+    )
     best = max(d, key=d.get)
     # JHW-X: lateral from the bit up to 1960 m above it (s > 3560 m), build 1960..2500 m,
     # vertical above 2500 m from the bit
     assert best <= 1600.0, f"optimum at {best:.0f} m from the bit; {seen}"
-    assert d[best] > 1.15 * d[2400.0], seen     # better than the tool in the build
-    assert d[2800.0] < 0.5 * d[best], seen      # the vertical section is a poor place
-    assert d[300.0] > d[100.0], seen            # too close to the bit loses the lower side
+    assert d[best] > 1.15 * d[2400.0], seen  # better than the tool in the build
+    assert d[2800.0] < 0.5 * d[best], seen  # the vertical section is a poor place
+    assert d[300.0] > d[100.0], seen  # too close to the bit loses the lower side

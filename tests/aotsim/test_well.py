@@ -73,8 +73,9 @@ def test_azimuth_wrap_350_to_10_is_plus_20_deg():
     turn = np.diff(np.unwrap(nodes.azi[nodes.s >= 100]))
     assert turn.sum() == pytest.approx(20 * DEG, rel=1e-9)
     assert np.all(nodes.dazi_ds[nodes.s > 100] > 0)
-    assert well.azimuth(150.0) % (2 * math.pi) == pytest.approx(0.0, abs=1e-9) or \
-        well.azimuth(150.0) == pytest.approx(2 * math.pi, abs=1e-9)
+    assert well.azimuth(150.0) % (2 * math.pi) == pytest.approx(0.0, abs=1e-9) or well.azimuth(
+        150.0
+    ) == pytest.approx(2 * math.pi, abs=1e-9)
     assert well.east[-1] - well.east[1] == pytest.approx(0.0, abs=1e-9)  # symmetric about north
 
 
@@ -103,8 +104,9 @@ def test_interpolated_inclination_mid_arc_is_slerp_not_linear():
 
 
 def test_node_rates_are_consistent_with_curvature():
-    well = Well.from_stations([0, 500, 700, 1100], np.array([0, 0, 40, 75]) * DEG,
-                              np.array([0, 0, 60, 130]) * DEG)
+    well = Well.from_stations(
+        [0, 500, 700, 1100], np.array([0, 0, 40, 75]) * DEG, np.array([0, 0, 60, 130]) * DEG
+    )
     n = well.nodes(0.7)
     assert np.all(np.diff(n.s) <= 0.7 + 1e-12) and n.s[0] == 0 and n.s[-1] == 1100
     lhs = n.curvature**2
@@ -118,8 +120,9 @@ def test_node_rates_are_consistent_with_curvature():
 
 def test_sections_jhw_x_geometry():
     rate = 5 * DEG / 30
-    well = Well.from_sections(kickoff_depth=3020, build_rate=rate, target_inclination=90 * DEG,
-                              total_depth=5520)
+    well = Well.from_sections(
+        kickoff_depth=3020, build_rate=rate, target_inclination=90 * DEG, total_depth=5520
+    )
     radius = 1 / rate
     assert well.inclination(3560.0) == pytest.approx(90 * DEG, rel=1e-12)
     assert well.inclination(3559.0) < 90 * DEG
@@ -131,18 +134,23 @@ def test_sections_jhw_x_geometry():
 
 
 def test_second_build_and_truncated_build():
-    well = Well.from_sections(kickoff_depth=1000, build_rate=3 * DEG / 30,
-                              target_inclination=30 * DEG, total_depth=3000,
-                              second_kickoff_depth=1500, second_build_rate=4 * DEG / 30,
-                              second_target_inclination=60 * DEG)
+    well = Well.from_sections(
+        kickoff_depth=1000,
+        build_rate=3 * DEG / 30,
+        target_inclination=30 * DEG,
+        total_depth=3000,
+        second_kickoff_depth=1500,
+        second_build_rate=4 * DEG / 30,
+        second_target_inclination=60 * DEG,
+    )
     assert well.inclination(1400.0) == pytest.approx(30 * DEG)
     assert well.inclination(1500 + 225.0) == pytest.approx(60 * DEG)
-    short = Well.from_sections(kickoff_depth=1000, build_rate=3 * DEG / 30,
-                               target_inclination=60 * DEG, total_depth=1300)
+    short = Well.from_sections(
+        kickoff_depth=1000, build_rate=3 * DEG / 30, target_inclination=60 * DEG, total_depth=1300
+    )
     assert short.inc[-1] == pytest.approx(30 * DEG)
     with pytest.raises(CaseError, match="build_rate"):
-        Well.from_sections(kickoff_depth=1000, build_rate=0, target_inclination=1,
-                           total_depth=2000)
+        Well.from_sections(kickoff_depth=1000, build_rate=0, target_inclination=1, total_depth=2000)
 
 
 def _write(path: Path, text: str) -> Path:
@@ -151,12 +159,16 @@ def _write(path: Path, text: str) -> Path:
 
 
 def test_survey_csv_units(tmp_path):
-    metric = _write(tmp_path / "m.csv", "md [m],inc [deg],azi [deg]\n0,0,0\n"
-                    "1000,0,0\n1300,30,45\n1600,60,50\n")
+    metric = _write(
+        tmp_path / "m.csv", "md [m],inc [deg],azi [deg]\n0,0,0\n1000,0,0\n1300,30,45\n1600,60,50\n"
+    )
     ft = 1 / 0.3048
-    imperial = _write(tmp_path / "ft.csv", "# comment\nMD [ft], Inc [rad], Azi [rad]\n"
-                      f"0,0,0\n{1000 * ft},0,0\n{1300 * ft},{30 * DEG},{45 * DEG}\n"
-                      f"{1600 * ft},{60 * DEG},{50 * DEG}\n")
+    imperial = _write(
+        tmp_path / "ft.csv",
+        "# comment\nMD [ft], Inc [rad], Azi [rad]\n"
+        f"0,0,0\n{1000 * ft},0,0\n{1300 * ft},{30 * DEG},{45 * DEG}\n"
+        f"{1600 * ft},{60 * DEG},{50 * DEG}\n",
+    )
     a, b = Well.from_survey_csv(metric), Well.from_survey_csv(imperial)
     for k in ("md", "inc", "azi", "tvd", "north", "east"):
         assert np.allclose(getattr(a, k), getattr(b, k), rtol=1e-12, atol=1e-9)

@@ -16,8 +16,16 @@ EA, RHOA, V_ROP = 4.0e8, 30.0, 0.02
 
 
 def _tool_run(f0, mode="displacement"):
-    ch = solver.straight_chain(600.0, 2.0, inclination=math.pi / 2, q=300.0, ea=EA,
-                               linear_mass=RHOA, tool_distance=100.0, tool_stiffness=5e8)
+    ch = solver.straight_chain(
+        600.0,
+        2.0,
+        inclination=math.pi / 2,
+        q=300.0,
+        ea=EA,
+        linear_mass=RHOA,
+        tool_distance=100.0,
+        tool_stiffness=5e8,
+    )
     wf = WallFriction(model="coulomb", mu_c=0.25, mu_s=0.25)
     dr = solver.Drive(v_rop=V_ROP, wob=20e3, force_amplitude=f0, frequency=16.0, mode=mode)
     pb = solver.make_problem(ch, wf, dr, settle_time=1.0, averaging_cycles=16, contact="study")
@@ -41,11 +49,13 @@ def test_7_coulomb_delta_wob_needs_velocity_reversal():
     r_hi, amp_hi = _tool_run(5000.0)
     assert amp_lo < V_ROP < amp_hi, f"tool velocity amplitudes {amp_lo:.4f}, {amp_hi:.4f} m/s"
     assert abs(r_lo.delta_wob) < 1e-6 * r_lo.friction_pre_total, (
-        f"ΔWOB = {r_lo.delta_wob:.3e} N at amplitude {amp_lo:.4f} < v = {V_ROP} m/s")
+        f"ΔWOB = {r_lo.delta_wob:.3e} N at amplitude {amp_lo:.4f} < v = {V_ROP} m/s"
+    )
     assert r_lo.vibration_length == 0.0
     assert r_hi.delta_wob > 0.02 * r_hi.friction_pre_total, (
         f"ΔWOB = {r_hi.delta_wob:.1f} N at amplitude {amp_hi:.4f} > v = {V_ROP} m/s "
-        f"(friction {r_hi.friction_pre_total:.0f} N)")
+        f"(friction {r_hi.friction_pre_total:.0f} N)"
+    )
     assert r_hi.vibration_length > 100.0, r_hi.vibration_length
     # displacement mode: the friction relief shows up as extra hook load
     gain = r_hi.hookload_avg - r_hi.hookload_pre
@@ -58,15 +68,31 @@ def test_force_mode_wob_increase_matches_delta_wob_index():
     sim = r.delta_wob_simulated
     assert r.hookload_avg == pytest.approx(r.hookload_pre)
     assert sim > 0 and abs(sim - r.delta_wob) < 0.05 * r.delta_wob, (
-        f"simulated WOB increase {sim:.1f} N vs ΔWOB index {r.delta_wob:.1f} N")
+        f"simulated WOB increase {sim:.1f} N vs ΔWOB index {r.delta_wob:.1f} N"
+    )
 
 
 def test_simresult_outputs(tmp_path):
     r, _ = _tool_run(2000.0)
     d = r.to_dict()
-    keys = {"delta_wob_N", "vibration_length_m", "hookload_pre_N", "hookload_avg_N", "wob_N",
-            "friction_pre_N", "friction_avg_N", "nodes", "steps", "dt_s", "ds_m", "simulated_s",
-            "elapsed_s", "node_updates_per_s", "friction_model", "params_source"}
+    keys = {
+        "delta_wob_N",
+        "vibration_length_m",
+        "hookload_pre_N",
+        "hookload_avg_N",
+        "wob_N",
+        "friction_pre_N",
+        "friction_avg_N",
+        "nodes",
+        "steps",
+        "dt_s",
+        "ds_m",
+        "simulated_s",
+        "elapsed_s",
+        "node_updates_per_s",
+        "friction_model",
+        "params_source",
+    }
     assert keys <= set(d), keys - set(d)
     json.dumps(r.to_dict(arrays=True))
     df = r.to_pandas()
@@ -104,7 +130,8 @@ def test_averaging_window_is_steady_creep_and_convergence():
     assert err < 0.015, (
         f"steady rule ΔWOB {auto.delta_wob:.0f} N (window {auto.window[0]:.2f} s, creep "
         f"{auto.creep:+.3f}) vs {ref.delta_wob:.0f} N after 60 s; fixed 1.5 s window gave "
-        f"{fixed.delta_wob:.0f} N")
+        f"{fixed.delta_wob:.0f} N"
+    )
     # the steady state: every node's mean velocity is ROP, so the hook load carries ΔWOB
     gain = ref.hookload_avg - ref.hookload_pre
     assert abs(gain - ref.delta_wob) < 0.01 * ref.delta_wob, (gain, ref.delta_wob)
