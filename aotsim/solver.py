@@ -527,6 +527,9 @@ def stability_limit(
 #   bn     b·N·ℓ: the velocity change a unit friction coefficient cancels in a step
 # Static sweeps start at node 1 (a constant lower bound lets LLVM drop numba's
 # negative-index wrap-around and vectorise); node 0 is the hook.
+# numba's on-disk cache is keyed on this file only: after editing the inlined
+# helpers in aotfit/models/fast.py, touch this file (or clear __pycache__), else
+# the kernel runs the old helpers.
 LEVEL_COULOMB, LEVEL_STRIBECK1_FAST, LEVEL_STRIBECK_FAST, LEVEL_STRIBECK = range(4)
 JIT_HOT = dict(JIT, fastmath={"contract"})
 

@@ -7,8 +7,12 @@ code (libm has no vector variant on this platform: numba ships no SVML here).
 This module holds drop-in replacements for the solver's hot loop:
 
 * :func:`fast_exp` -- e^x by Cody-Waite range reduction x = n·ln2 + r,
-  |r| ≤ ln2/2, a degree-7 Taylor polynomial (truncation < 2e-9 relative) and
-  2^n built from the exponent bits; inputs are clamped to [-700, 700].
+  |r| ≤ ln2/2 (n rounded with the 1.5·2^52 "magic number", no floor or
+  int/float conversion), a degree-7 Taylor polynomial (truncation < 2e-9
+  relative) and 2^n built from the exponent bits; inputs are clamped to
+  [-700, 700]; :func:`fast_exp_neg` the same for x ≤ 0 (one clamp).
+  No division anywhere in the delta = 1 path: speed/v_s is computed as
+  speed·(1/v_s), the reciprocal hoisted out of the solver's node loop.
 * :func:`fast_log` -- ln x for x > 0 from the exponent bits and the mantissa
   m ∈ [√½, √2): ln m = 2·atanh(u), u = (m-1)/(m+1), |u| < 0.172, odd series to
   u^11 (truncation < 1e-10). Inputs ≤ 1e-300 are treated as 1e-300.
@@ -46,6 +50,8 @@ _LOG2E = 1.4426950408889634
 _SQRT_HALF = 0.7071067811865476
 _X_CLAMP = 700.0
 _TINY = 1e-300
+#: 1.5·2^52: x + _ROUND_MAGIC - _ROUND_MAGIC rounds x to an integer (|x| < 2^51)
+_ROUND_MAGIC = 6755399441055744.0
 # 1/k! for k = 2..7
 _C2, _C3, _C4, _C5, _C6, _C7 = (
     1.0 / 2.0,
@@ -80,15 +86,36 @@ def _f64_as_i64(typingctx, x):
 
 
 @njit(**JIT_INLINE)
+def _exp_reduced(x: float) -> float:
+    """e^x for -700 ≤ x ≤ 700 (no clamping): Cody-Waite reduction and the polynomial.
+
+    n = round(x·log2 e) by the "magic number" trick: adding 1.5·2^52 rounds to an
+    integer in the last mantissa bits (one add and one subtract instead of floor and
+    two int/float conversions, which is what the vectorised loop body spends its
+    ports on); those low bits, shifted into the exponent field, give 2^n.
+    """
+    y = x * _LOG2E + _ROUND_MAGIC
+    n = y - _ROUND_MAGIC
+    r = (x - n * _LN2_HI) - n * _LN2_LO
+    p = 1.0 + r * (1.0 + r * (_C2 + r * (_C3 + r * (_C4 + r * (_C5 + r * (_C6 + r * _C7))))))
+    # low mantissa bits of y = n (two's complement, mod 2^12 after the shift)
+    scale = _i64_as_f64((_f64_as_i64(y) + 1023) << 52)
+    return p * scale
+
+
+@njit(**JIT_INLINE)
 def fast_exp(x: float) -> float:
     """e^x, relative error < 2e-9 for |x| ≤ 700 (x clamped to that range)."""
     x = x if x > -_X_CLAMP else -_X_CLAMP
     x = x if x < _X_CLAMP else _X_CLAMP
-    n = math.floor(x * _LOG2E + 0.5)
-    r = (x - n * _LN2_HI) - n * _LN2_LO
-    p = 1.0 + r * (1.0 + r * (_C2 + r * (_C3 + r * (_C4 + r * (_C5 + r * (_C6 + r * _C7))))))
-    scale = _i64_as_f64((np.int64(n) + 1023) << 52)
-    return p * scale
+    return _exp_reduced(x)
+
+
+@njit(**JIT_INLINE)
+def fast_exp_neg(x: float) -> float:
+    """e^x for x ≤ 0 (the Stribeck decay): only the lower clamp, a single vmaxpd."""
+    x = x if x > -_X_CLAMP else -_X_CLAMP
+    return _exp_reduced(x)
 
 
 @njit(**JIT_INLINE)
@@ -114,24 +141,28 @@ def fast_log(x: float) -> float:
 @njit(**JIT_INLINE)
 def stribeck_mu_fast(speed: float, mu_c: float, mu_s: float, v_s: float, delta: float) -> float:
     """Branch-free Stribeck level mu_c + (mu_s - mu_c)·exp(-(speed/v_s)^delta); speed ≥ 0."""
-    p = fast_exp(delta * fast_log(speed / v_s))
-    return mu_c + (mu_s - mu_c) * fast_exp(-p)
+    # speed·(1/v_s): the reciprocal is hoisted out of the node loop, a vdivpd per
+    # node is not (the division alone cost ~0.2 ns per node-update)
+    p = fast_exp(delta * fast_log(speed * (1.0 / v_s)))
+    return mu_c + (mu_s - mu_c) * fast_exp_neg(-p)
 
 
 @njit(**JIT_INLINE)
 def stribeck1_mu_fast(speed: float, mu_c: float, mu_s: float, v_s: float) -> float:
     """Stribeck level for delta = 1: mu_c + (mu_s - mu_c)·exp(-speed/v_s), one fast exp."""
-    return mu_c + (mu_s - mu_c) * fast_exp(-(speed / v_s))
+    # speed·(1/v_s) rather than speed/v_s: see stribeck_mu_fast
+    return mu_c + (mu_s - mu_c) * fast_exp_neg(-(speed * (1.0 / v_s)))
 
 
 # --------------------------------------------------------------------------- numpy twins
 def fast_exp_np(x: np.ndarray) -> np.ndarray:
     """Numpy twin of :func:`fast_exp` (same operations, element-wise)."""
     x = np.minimum(np.maximum(np.asarray(x, dtype=float), -_X_CLAMP), _X_CLAMP)
-    n = np.floor(x * _LOG2E + 0.5)
+    y = np.asarray(x * _LOG2E + _ROUND_MAGIC, dtype=float)
+    n = y - _ROUND_MAGIC
     r = (x - n * _LN2_HI) - n * _LN2_LO
     p = 1.0 + r * (1.0 + r * (_C2 + r * (_C3 + r * (_C4 + r * (_C5 + r * (_C6 + r * _C7))))))
-    scale = ((n.astype(np.int64) + 1023) << 52).view(np.float64)
+    scale = ((y.view(np.int64) + 1023) << 52).view(np.float64)
     return p * scale
 
 
@@ -158,13 +189,13 @@ def stribeck_mu_fast_np(
     speed: np.ndarray, mu_c: float, mu_s: float, v_s: float, delta: float
 ) -> np.ndarray:
     """Numpy twin of :func:`stribeck_mu_fast`."""
-    p = fast_exp_np(delta * fast_log_np(np.asarray(speed, dtype=float) / v_s))
+    p = fast_exp_np(delta * fast_log_np(np.asarray(speed, dtype=float) * (1.0 / v_s)))
     return mu_c + (mu_s - mu_c) * fast_exp_np(-p)
 
 
 def stribeck1_mu_fast_np(speed: np.ndarray, mu_c: float, mu_s: float, v_s: float) -> np.ndarray:
     """Numpy twin of :func:`stribeck1_mu_fast`."""
-    return mu_c + (mu_s - mu_c) * fast_exp_np(-(np.asarray(speed, dtype=float) / v_s))
+    return mu_c + (mu_s - mu_c) * fast_exp_np(-(np.asarray(speed, dtype=float) * (1.0 / v_s)))
 
 
 def dahl_step_np(
