@@ -77,7 +77,9 @@ def main() -> None:
         ax.bar(range(len(rows)), [r["delta_wob_N"] / 1e3 for r in rows], color=colors)
         ax.set_xticks(range(len(rows)), labels, fontsize=6)
         ax.set_ylabel("ΔWOB [kN]")
-        ax.set_title(f"{doc['case']}: ΔWOB per combination (blue WBM, red OBM)")
+        ax.set_title(
+            f"{doc['case']}: ΔWOB, {doc.get('model') or 'latest'} fits (blue WBM, red OBM)"
+        )
         ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     out = ROOT / "docs" / "img" / "overview.png"
