@@ -545,7 +545,7 @@ def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0):
     avt = abs(vt)
     slip = avt - cap_k
     slip = slip if slip > 0.0 else 0.0
-    vn = slip if vt >= 0.0 else -slip
+    vn = math.copysign(slip, vt)  # one bit operation in SIMD (a compare + blend as a select)
     vn = vn if avt > cap_s else 0.0
     dv[i] = vt - vn
     v[i] = vn
@@ -613,6 +613,23 @@ def _sweep_dynamic(
         dv[i] = b[i] * f
         v[i] = vn
         Un[i + 1] = uc + dt * vn
+
+
+@njit(**JIT_HOT)
+def _dot(x, y):
+    """Σ x·y with 8 partial sums: a single running sum is one FMA latency (4 cycles)
+    per node; strict IEEE order forbids LLVM to split it, so it is split here
+    (2 vector accumulators; the numpy twin's pairwise sum agrees to round-off)."""
+    n = x.shape[0]
+    m = n - n % 8
+    s = np.zeros(8)
+    for j in range(0, m, 8):
+        for q in range(8):
+            s[q] += x[j + q] * y[j + q]
+    tot = ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]))
+    for j in range(m, n):
+        tot += x[j] * y[j]
+    return tot
 
 
 @njit(**JIT_HOT)
@@ -755,10 +772,7 @@ def _kernel(
                     rec[row, 8] = k[tool - 1] * (U[tool + 1] - U[tool])
                     rec[row, 9] = k[tool + 1] * (U[tool + 3] - U[tool + 2])
                     rec[row, 10] = v[tool]
-                tot = 0.0
-                for i in range(M + 1):
-                    tot += dv[i] * ib[i]
-                rec[row, 11] = tot
+                rec[row, 11] = _dot(dv, ib)
                 rec[row, 12] = v[0]
         if n >= win_start and n < win_end:
             acc[0] += 1.0
@@ -865,7 +879,7 @@ def _numpy_steps(
             vt = a[sl] * vo + b[sl] * force
             avt = np.abs(vt)
             slip = np.maximum(avt - mu * bn[sl], 0.0)
-            vn = np.where(vt >= 0.0, slip, -slip)
+            vn = np.copysign(slip, vt)
             vn = np.where(avt > mu0 * bn[sl], vn, 0.0)
             dv[sl] = vt - vn
         else:

@@ -50,8 +50,9 @@ _LOG2E = 1.4426950408889634
 _SQRT_HALF = 0.7071067811865476
 _X_CLAMP = 700.0
 _TINY = 1e-300
-#: 1.5·2^52: x + _ROUND_MAGIC - _ROUND_MAGIC rounds x to an integer (|x| < 2^51)
-_ROUND_MAGIC = 6755399441055744.0
+#: 1.5·2^52 + 1023: (x + it) - it rounds x to an integer (|x| < 2^51), and the
+#: low mantissa bits of x + it hold that integer plus the exponent bias
+_ROUND_MAGIC_BIASED = 6755399441055744.0 + 1023.0
 # 1/k! for k = 2..7
 _C2, _C3, _C4, _C5, _C6, _C7 = (
     1.0 / 2.0,
@@ -94,13 +95,13 @@ def _exp_reduced(x: float) -> float:
     two int/float conversions, which is what the vectorised loop body spends its
     ports on); those low bits, shifted into the exponent field, give 2^n.
     """
-    y = x * _LOG2E + _ROUND_MAGIC
-    n = y - _ROUND_MAGIC
+    # the exponent bias 1023 rides along in the magic number: the low mantissa
+    # bits of y hold n + 1023, shifted into the exponent field they give 2^n
+    y = x * _LOG2E + _ROUND_MAGIC_BIASED
+    n = y - _ROUND_MAGIC_BIASED
     r = (x - n * _LN2_HI) - n * _LN2_LO
     p = 1.0 + r * (1.0 + r * (_C2 + r * (_C3 + r * (_C4 + r * (_C5 + r * (_C6 + r * _C7))))))
-    # low mantissa bits of y = n (two's complement, mod 2^12 after the shift)
-    scale = _i64_as_f64((_f64_as_i64(y) + 1023) << 52)
-    return p * scale
+    return p * _i64_as_f64(_f64_as_i64(y) << 52)
 
 
 @njit(**JIT_INLINE)
@@ -158,11 +159,11 @@ def stribeck1_mu_fast(speed: float, mu_c: float, mu_s: float, v_s: float) -> flo
 def fast_exp_np(x: np.ndarray) -> np.ndarray:
     """Numpy twin of :func:`fast_exp` (same operations, element-wise)."""
     x = np.minimum(np.maximum(np.asarray(x, dtype=float), -_X_CLAMP), _X_CLAMP)
-    y = np.asarray(x * _LOG2E + _ROUND_MAGIC, dtype=float)
-    n = y - _ROUND_MAGIC
+    y = np.asarray(x * _LOG2E + _ROUND_MAGIC_BIASED, dtype=float)
+    n = y - _ROUND_MAGIC_BIASED
     r = (x - n * _LN2_HI) - n * _LN2_LO
     p = 1.0 + r * (1.0 + r * (_C2 + r * (_C3 + r * (_C4 + r * (_C5 + r * (_C6 + r * _C7))))))
-    scale = ((y.view(np.int64) + 1023) << 52).view(np.float64)
+    scale = (y.view(np.int64) << 52).view(np.float64)
     return p * scale
 
 
