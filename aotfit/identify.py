@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import os
 import time
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -258,7 +259,12 @@ def _lsq(model, data, space, start, max_nfev, covariance=True):
             r = w * (model.evaluate(to_values(pars), series) - y)
         return np.where(np.isfinite(r), r, 1e30)
 
-    out = lmfit.minimize(residual, params, method="least_squares", max_nfev=max_nfev, x_scale="jac")
+    with warnings.catch_warnings():
+        # lmfit's own stderr estimate warns on singular covariances; ours is computed below
+        warnings.simplefilter("ignore", RuntimeWarning)
+        out = lmfit.minimize(
+            residual, params, method="least_squares", max_nfev=max_nfev, x_scale="jac"
+        )
     x = to_values(out.params)
     if not covariance:
         return x, None, bool(out.success), str(out.message), int(out.nfev)
