@@ -536,7 +536,11 @@ JIT_HOT = dict(JIT, fastmath={"contract"})
 
 @njit(inline="always", **JIT_HOT)
 def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0):
-    """Stick/slip update of node i (masked selects, no branches)."""
+    """Stick/slip update of node i (masked selects, no branches).
+
+    Returns the friction impulse, the new velocity and the old displacement, so a
+    sweep in the averaging window accumulates them from registers (:func:`_accumulate`).
+    """
     uc = U[i + 1]
     force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
     vt = a[i] * v[i] + b[i] * force
@@ -547,36 +551,81 @@ def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0):
     slip = slip if slip > 0.0 else 0.0
     vn = math.copysign(slip, vt)  # one bit operation in SIMD (a compare + blend as a select)
     vn = vn if avt > cap_s else 0.0
-    dv[i] = vt - vn
+    f = vt - vn
+    dv[i] = f
     v[i] = vn
     Un[i + 1] = uc + dt * vn
+    return f, vn, uc
+
+
+@njit(inline="always", **JIT_HOT)
+def _accumulate(i, f, vn, uc, win):
+    """Averaging-window sums of node i: friction, displacement, velocity range.
+
+    ``win`` = (ib, facc, uacc, vmin, vmax). Done inside the sweep while f, vn, uc
+    are in registers; a separate pass after the sweep reads dv, U and v again
+    (L2 traffic: the window steps cost 1.8 ns/node-update that way, 1.5 fused).
+    """
+    ib, facc, uacc, vmin, vmax = win
+    facc[i] += f * ib[i]
+    uacc[i] += uc
+    vmin[i] = vn if vn < vmin[i] else vmin[i]
+    vmax[i] = vn if vn > vmax[i] else vmax[i]
+
+
+# One sweep per static level law, each with a plain loop and a loop that also
+# accumulates the averaging window (``in_win``), so both vectorise: a test on
+# in_win inside the loop would rely on LLVM unswitching it.
+@njit(**JIT_HOT)
+def _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, in_win, win):
+    if in_win:
+        for i in range(1, M + 1):
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+            _accumulate(i, f, vn, uc, win)
+    else:
+        for i in range(1, M + 1):
+            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
 
 
 @njit(**JIT_HOT)
-def _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0):
-    for i in range(1, M + 1):
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+def _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, in_win, win):
+    if in_win:
+        for i in range(1, M + 1):
+            mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+            _accumulate(i, f, vn, uc, win)
+    else:
+        for i in range(1, M + 1):
+            mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
+            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
 
 
 @njit(**JIT_HOT)
-def _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0):
-    for i in range(1, M + 1):
-        mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+def _sweep_stribeck_fast(
+    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win
+):
+    if in_win:
+        for i in range(1, M + 1):
+            mu = stribeck_mu_fast(abs(v[i]), mu_c, mu_s, v_s, delta)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+            _accumulate(i, f, vn, uc, win)
+    else:
+        for i in range(1, M + 1):
+            mu = stribeck_mu_fast(abs(v[i]), mu_c, mu_s, v_s, delta)
+            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
 
 
 @njit(**JIT_HOT)
-def _sweep_stribeck_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0):
-    for i in range(1, M + 1):
-        mu = stribeck_mu_fast(abs(v[i]), mu_c, mu_s, v_s, delta)
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
-
-
-@njit(**JIT_HOT)
-def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0):
-    for i in range(1, M + 1):
-        mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win):
+    if in_win:
+        for i in range(1, M + 1):
+            mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+            _accumulate(i, f, vn, uc, win)
+    else:
+        for i in range(1, M + 1):
+            mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
+            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
 
 
 @njit(**JIT_HOT)
@@ -678,6 +727,7 @@ def _kernel(
     rec_every, win_start, win_end, check_every = ic[6], ic[7], ic[8], ic[9]
     U = Ua
     Un = Ub
+    win = (ib, facc, uacc, vmin, vmax)
     odd = False
     for n in range(n0, n0 + nsteps):
         t = n * dt
@@ -693,6 +743,7 @@ def _kernel(
         g[M] = g0[M] - wob
         if tool >= 0:
             g[tool] = g0[tool] + fe
+        in_win = n >= win_start and n < win_end
         if dyn == 0:
             if hook_mode == 1:
                 _node_static(
@@ -711,15 +762,19 @@ def _kernel(
                     mu0,
                 )
             if level == LEVEL_COULOMB:
-                _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+                _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, in_win, win)
             elif level == LEVEL_STRIBECK1_FAST:
-                _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0)
+                _sweep_stribeck1_fast(
+                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, in_win, win
+                )
             elif level == LEVEL_STRIBECK_FAST:
                 _sweep_stribeck_fast(
-                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0
+                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win
                 )
             else:
-                _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0)
+                _sweep_stribeck(
+                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win
+                )
         else:
             _sweep_dynamic(
                 0 if hook_mode == 1 else 1,
@@ -774,11 +829,12 @@ def _kernel(
                     rec[row, 10] = v[tool]
                 rec[row, 11] = _dot(dv, ib)
                 rec[row, 12] = v[0]
-        if n >= win_start and n < win_end:
+        if in_win:
             acc[0] += 1.0
             acc[1] += hl
             acc[2] += wob
-            for i in range(M + 1):
+            # the static sweeps have accumulated nodes 1..M already
+            for i in range(M + 1 if dyn != 0 else 1):
                 facc[i] += dv[i] * ib[i]
                 uacc[i] += U[i + 1]
                 vi = v[i]
