@@ -7,7 +7,7 @@ Prints ns per node-update for
   * a straightforward numpy time loop of the same physics (the solver's numpy twin),
 and the ratios. Target: Stribeck ≤ 2 ns/node-update and ≤ 5x the bare stencil.
 
-    .venv/bin/python scripts/bench_solver.py [--steps 20000] [--numpy-steps 300]
+    .venv/bin/python scripts/bench_solver.py [--steps 20000] [--numpy-steps 300] [--repeats 5]
 """
 
 from __future__ import annotations
@@ -44,8 +44,8 @@ def _stencil(u, u_old, c2, nsteps):
     return u[n // 2]
 
 
-def _time_kernel(pb, steps: int, backend: str = "numba", repeats: int = 3) -> float:
-    """Best ns per node-update over ``repeats`` runs of ``steps`` steps."""
+def _kernel_timer(pb, backend: str = "numba"):
+    """A function running ``steps`` steps of the problem; returns ns per node-update."""
     consts, sc, ic, st = solver._arrays(pb)
     fn = solver._kernel if backend == "numba" else solver._numpy_steps
 
@@ -72,39 +72,61 @@ def _time_kernel(pb, steps: int, backend: str = "numba", repeats: int = 3) -> fl
         )
 
     fn(*args(0, 2))  # compile / warm up
-    best = np.inf
-    for r in range(repeats):
+
+    def run(steps: int) -> float:
         t = time.perf_counter()
         fn(*args(0, steps))
-        best = min(best, time.perf_counter() - t)
-    return best / (steps * pb.chain.n) * 1e9
+        return (time.perf_counter() - t) / (steps * pb.chain.n) * 1e9
+
+    return run
+
+
+def _stencil_timer(n: int):
+    u = np.zeros(n)
+    u[n // 2] = 1e-3
+    _stencil(u.copy(), u.copy(), 0.81, 2)
+
+    def run(steps: int) -> float:
+        a, b = u.copy(), u.copy()
+        t = time.perf_counter()
+        _stencil(a, b, 0.81, steps)
+        return (time.perf_counter() - t) / (steps * n) * 1e9
+
+    return run
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--numpy-steps", type=int, default=300)
+    ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args()
     case = load_case(CASE)
     pb_s = solver.problem_from_case(case, STRIBECK)
     pb_d = solver.problem_from_case(case, DAHL)
     n = pb_s.chain.n
-    # averaging window off for the timing (it runs over the last cycles only)
-    ns_str = _time_kernel(solver.replace(pb_s, window=(0, 0)), a.steps)
-    ns_str_win = _time_kernel(solver.replace(pb_s, window=(0, 10**12)), a.steps)
-    ns_dahl = _time_kernel(solver.replace(pb_d, window=(0, 0)), max(a.steps // 4, 100))
-    ns_np = _time_kernel(solver.replace(pb_s, window=(0, 0)), a.numpy_steps, "numpy", 1)
-    u = np.zeros(n)
-    u[n // 2] = 1e-3
-    uo = u.copy()
-    _stencil(u.copy(), uo.copy(), 0.81, 2)
-    best = np.inf
-    for _ in range(3):
-        t = time.perf_counter()
-        _stencil(u.copy(), uo.copy(), 0.81, a.steps)
-        best = min(best, time.perf_counter() - t)
-    ns_bare = best / (a.steps * n) * 1e9
-    print(f"JHW-X: {n} nodes, dt = {pb_s.dt:.4g} s, {a.steps} steps per timing (best of 3)")
+    # the shared machine is noisy: the floor and the kernels are timed in turns,
+    # round by round, and the best of each is kept, so the ratios compare runs
+    # made under the same load
+    timers = {
+        "bare": _stencil_timer(n),
+        # averaging window off for the main figure (in a run it covers the steps
+        # after settle_time; the second figure has it on for every step)
+        "stribeck": _kernel_timer(solver.replace(pb_s, window=(0, 0))),
+        "stribeck_win": _kernel_timer(solver.replace(pb_s, window=(0, 10**12))),
+    }
+    best = dict.fromkeys(timers, np.inf)
+    for _ in range(a.repeats):
+        for key, run in timers.items():
+            best[key] = min(best[key], run(a.steps))
+    ns_bare, ns_str, ns_str_win = best["bare"], best["stribeck"], best["stribeck_win"]
+    dahl = _kernel_timer(solver.replace(pb_d, window=(0, 0)))
+    ns_dahl = min(dahl(max(a.steps // 4, 100)) for _ in range(2))
+    ns_np = _kernel_timer(solver.replace(pb_s, window=(0, 0)), "numpy")(a.numpy_steps)
+    print(
+        f"JHW-X: {n} nodes, dt = {pb_s.dt:.4g} s, {a.steps} steps per timing "
+        f"(best of {a.repeats}, interleaved)"
+    )
     print(f"  bare wave stencil (floor)          {ns_bare:7.2f} ns/node-update")
     print(
         f"  solver, stribeck (stick/slip)      {ns_str:7.2f} ns/node-update "

@@ -12,6 +12,7 @@ from aotfit.models.dynamic import dahl_step, lugre_step
 from aotfit.models.fast import (
     dahl_step_np,
     fast_exp,
+    fast_exp_neg,
     fast_exp_np,
     fast_log,
     lugre_step_np,
@@ -59,6 +60,19 @@ def test_fast_forms_match_reference_kernels():
     one = np.array([stribeck1_mu_fast(a, 0.2, 0.35, 1e-3) for a in sp])
     ref1 = np.array([stribeck_kernel(a, 0.2, 0.35, 1e-3, 1.0) for a in sp])
     assert np.max(np.abs(one / ref1 - 1)) < 1e-6
+
+
+def test_fast_exp_whole_range():
+    # the magic-number rounding puts n + 1023 in the exponent field: check it over
+    # the whole clamped range (negative and positive n) and the one-sided form
+    x = np.linspace(-700.0, 700.0, 14001)
+    e = np.array([fast_exp(a) for a in x])
+    assert np.max(np.abs(e / np.exp(x) - 1)) < 1e-8
+    assert np.max(np.abs(fast_exp_np(x) / e - 1)) < 1e-14
+    neg = x[x <= 0]
+    en = np.array([fast_exp_neg(a) for a in neg])
+    assert np.max(np.abs(en / np.exp(neg) - 1)) < 1e-8
+    assert 0 < fast_exp_neg(-1e5) < 1e-300 and 0 < fast_exp(-1e5) < 1e-300
 
 
 def test_elementwise_dahl_lugre_match_kernels(rng):
