@@ -535,11 +535,12 @@ JIT_HOT = dict(JIT, fastmath={"contract"})
 
 
 @njit(inline="always", **JIT_HOT)
-def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0):
+def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, store_dv=True):
     """Stick/slip update of node i (masked selects, no branches).
 
     Returns the friction impulse, the new velocity and the old displacement, so a
-    sweep in the averaging window accumulates them from registers (:func:`_accumulate`).
+    sweep in the averaging window accumulates them from registers (:func:`_accumulate`)
+    and need not store the impulse (``store_dv`` a literal: the test folds away).
     """
     uc = U[i + 1]
     force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
@@ -552,7 +553,8 @@ def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0):
     vn = math.copysign(slip, vt)  # one bit operation in SIMD (a compare + blend as a select)
     vn = vn if avt > cap_s else 0.0
     f = vt - vn
-    dv[i] = f
+    if store_dv:
+        dv[i] = f
     v[i] = vn
     Un[i + 1] = uc + dt * vn
     return f, vn, uc
@@ -563,8 +565,9 @@ def _accumulate(i, f, vn, uc, win):
     """Averaging-window sums of node i: friction, displacement, velocity range.
 
     ``win`` = (ib, facc, uacc, vmin, vmax). Done inside the sweep while f, vn, uc
-    are in registers; a separate pass after the sweep reads dv, U and v again
-    (L2 traffic: the window steps cost 1.8 ns/node-update that way, 1.5 fused).
+    are in registers, and the impulse array dv is then not written (on JHW-X the
+    arrays live in L2: a separate pass after the sweep, reading dv, U and v again,
+    made the window steps 1.8 ns/node-update; fused 1.55).
     """
     ib, facc, uacc, vmin, vmax = win
     facc[i] += f * ib[i]
@@ -573,14 +576,14 @@ def _accumulate(i, f, vn, uc, win):
     vmax[i] = vn if vn > vmax[i] else vmax[i]
 
 
-# One sweep per static level law, each with a plain loop and a loop that also
-# accumulates the averaging window (``in_win``), so both vectorise: a test on
-# in_win inside the loop would rely on LLVM unswitching it.
+# One sweep per static level law, each with a plain loop (stores dv) and a loop
+# that accumulates the averaging window instead (``fused``), so both vectorise: a
+# test on the flag inside the loop would rely on LLVM unswitching it.
 @njit(**JIT_HOT)
-def _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, in_win, win):
-    if in_win:
+def _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, fused, win):
+    if fused:
         for i in range(1, M + 1):
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, False)
             _accumulate(i, f, vn, uc, win)
     else:
         for i in range(1, M + 1):
@@ -588,11 +591,11 @@ def _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, in_win, win):
 
 
 @njit(**JIT_HOT)
-def _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, in_win, win):
-    if in_win:
+def _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, fused, win):
+    if fused:
         for i in range(1, M + 1):
             mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
             _accumulate(i, f, vn, uc, win)
     else:
         for i in range(1, M + 1):
@@ -602,12 +605,12 @@ def _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, 
 
 @njit(**JIT_HOT)
 def _sweep_stribeck_fast(
-    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win
+    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, fused, win
 ):
-    if in_win:
+    if fused:
         for i in range(1, M + 1):
             mu = stribeck_mu_fast(abs(v[i]), mu_c, mu_s, v_s, delta)
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
             _accumulate(i, f, vn, uc, win)
     else:
         for i in range(1, M + 1):
@@ -616,11 +619,11 @@ def _sweep_stribeck_fast(
 
 
 @njit(**JIT_HOT)
-def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win):
-    if in_win:
+def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, fused, win):
+    if fused:
         for i in range(1, M + 1):
             mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
             _accumulate(i, f, vn, uc, win)
     else:
         for i in range(1, M + 1):
@@ -744,6 +747,9 @@ def _kernel(
         if tool >= 0:
             g[tool] = g0[tool] + fe
         in_win = n >= win_start and n < win_end
+        # static sweeps accumulate the window themselves and skip dv, except on
+        # steps whose dv is read: a record (friction total) or the last step (state)
+        fused = in_win and dyn == 0 and n % rec_every != 0 and n != n0 + nsteps - 1
         if dyn == 0:
             if hook_mode == 1:
                 _node_static(
@@ -762,18 +768,18 @@ def _kernel(
                     mu0,
                 )
             if level == LEVEL_COULOMB:
-                _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, in_win, win)
+                _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, fused, win)
             elif level == LEVEL_STRIBECK1_FAST:
                 _sweep_stribeck1_fast(
-                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, in_win, win
+                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, fused, win
                 )
             elif level == LEVEL_STRIBECK_FAST:
                 _sweep_stribeck_fast(
-                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win
+                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, fused, win
                 )
             else:
                 _sweep_stribeck(
-                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, in_win, win
+                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, fused, win
                 )
         else:
             _sweep_dynamic(
@@ -833,8 +839,8 @@ def _kernel(
             acc[0] += 1.0
             acc[1] += hl
             acc[2] += wob
-            # the static sweeps have accumulated nodes 1..M already
-            for i in range(M + 1 if dyn != 0 else 1):
+            # a fused sweep has accumulated nodes 1..M already
+            for i in range(1 if fused else M + 1):
                 facc[i] += dv[i] * ib[i]
                 uacc[i] += U[i + 1]
                 vi = v[i]
