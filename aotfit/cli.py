@@ -15,6 +15,7 @@ from typing import Any
 import click
 
 from aotfit import __version__
+from aotfit.cli_common import log_options, read_inputs
 from aotfit.jsonout import dumps as _dump
 from aotfit.jsonout import jsonable as _jsonable
 
@@ -36,37 +37,6 @@ class _Group(click.Group):
 
 def _show_progress(as_json: bool) -> bool:
     return not as_json and sys.stderr.isatty()
-
-
-def log_options(f):
-    """Options shared by every command that reads logs."""
-    f = click.option(
-        "--drop-nan",
-        is_flag=True,
-        help="Drop rows with missing values instead of refusing the log.",
-    )(f)
-    f = click.option(
-        "--unsigned-force",
-        is_flag=True,
-        help="The force column holds magnitudes: take its sign from the velocity.",
-    )(f)
-    f = click.option(
-        "--terms",
-        "terms_file",
-        type=click.Path(dir_okay=False),
-        help="Python file defining extra friction terms (see docs/models.md).",
-    )(f)
-    return f
-
-
-def read_inputs(paths, terms_file, unsigned_force, drop_nan):
-    """Register user terms, then read the logs (the order matters for specs naming them)."""
-    from aotfit.logs import read_logs
-    from aotfit.models import load_user_terms
-
-    if terms_file:
-        load_user_terms(terms_file)
-    return read_logs(list(paths), unsigned_force=unsigned_force, drop_nan=drop_nan)
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})

@@ -14,6 +14,7 @@ import sys
 
 import click
 
+from aotfit.cli_common import log_options, read_inputs
 from aotfit.jsonout import dumps as _dump
 
 
@@ -47,16 +48,6 @@ def _common(f):
     )(f)
     f = click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")(f)
     f = click.option(
-        "--drop-nan",
-        is_flag=True,
-        help="Drop rows with missing values instead of refusing the log.",
-    )(f)
-    f = click.option(
-        "--unsigned-force",
-        is_flag=True,
-        help="The force column holds magnitudes: take its sign from the velocity.",
-    )(f)
-    f = click.option(
         "--seed",
         type=int,
         default=0,
@@ -66,23 +57,9 @@ def _common(f):
     f = click.option(
         "--stages", is_flag=True, help="Fit per-stage steady means of tribometer logs."
     )(f)
-    f = click.option(
-        "--terms",
-        "terms_file",
-        type=click.Path(dir_okay=False),
-        help="Python file defining extra friction terms; diagnose considers them.",
-    )(f)
+    f = log_options(f)
     f = click.argument("logs", nargs=-1, required=True, type=click.Path(dir_okay=False))(f)
     return f
-
-
-def _read(logs, terms_file, unsigned_force, drop_nan):
-    from aotfit.logs import read_logs
-    from aotfit.models import load_user_terms
-
-    if terms_file:
-        load_user_terms(terms_file)
-    return read_logs(list(logs), unsigned_force=unsigned_force, drop_nan=drop_nan)
 
 
 def _progress(as_json: bool):
@@ -130,7 +107,7 @@ def compare(
     from aotfit import diagnose as dg
     from aotfit.report import format_comparison
 
-    data = _read(logs, terms_file, unsigned_force, drop_nan)
+    data = read_inputs(logs, terms_file, unsigned_force, drop_nan)
     result = dg.compare(list(specs), data, stages=stages, seed=seed, progress=_progress(as_json))
     click.echo(_dump(result.to_dict()) if as_json else format_comparison(result))
     _outputs(result, report_path, png_dir, as_json)
@@ -158,7 +135,7 @@ def diagnose(
     from aotfit import diagnose as dg
     from aotfit.report import format_diagnosis
 
-    data = _read(logs, terms_file, unsigned_force, drop_nan)
+    data = read_inputs(logs, terms_file, unsigned_force, drop_nan)
     result = dg.diagnose(
         spec, data, stages=stages, seed=seed, apply=apply, progress=_progress(as_json)
     )
@@ -200,7 +177,7 @@ def explain(
     from aotfit import diagnose as dg
     from aotfit.report import format_step
 
-    data = _read(logs, terms_file, unsigned_force, drop_nan)
+    data = read_inputs(logs, terms_file, unsigned_force, drop_nan)
     on_step = None if as_json else (lambda s: click.echo(format_step(s)))
     result = dg.explain(
         spec,

@@ -33,7 +33,6 @@ of the reference kernels (same formulas) for whole node arrays.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from llvmlite import ir

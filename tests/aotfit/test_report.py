@@ -4,6 +4,7 @@ browser (Debian chromium), and the PNG-only mode."""
 from __future__ import annotations
 
 import re
+import os
 import shutil
 import subprocess
 
@@ -93,7 +94,11 @@ window.addEventListener('load', function () {
 </script>"""
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (CI installs it)")
+# CI installs chromium (.ci/run), so there the check must run: a missing browser fails it
+@pytest.mark.skipif(
+    CHROMIUM is None and not os.environ.get("CI"),
+    reason="chromium is not installed here (.ci/run installs it; in CI this test cannot skip)",
+)
 def test_report_loads_in_headless_chromium(diag, shaker_diag, tmp_path):
     for name, obj in (("tri", diag), ("shaker", shaker_diag)):
         html = render_html(obj)

@@ -1,0 +1,39 @@
+"""Options shared by the aotfit commands that read logs (one definition for every command)."""
+
+from __future__ import annotations
+
+import click
+
+
+def log_options(f):
+    """Options shared by every command that reads logs."""
+    f = click.option(
+        "--drop-nan",
+        is_flag=True,
+        help="Drop rows with missing values instead of refusing the log.",
+    )(f)
+    f = click.option(
+        "--unsigned-force",
+        is_flag=True,
+        help="The force column holds magnitudes: take its sign from the velocity.",
+    )(f)
+    f = click.option(
+        "--terms",
+        "terms_file",
+        type=click.Path(dir_okay=False),
+        help=(
+            "Python file defining extra friction terms (see docs/models.md); "
+            "diagnose considers them."
+        ),
+    )(f)
+    return f
+
+
+def read_inputs(paths, terms_file, unsigned_force, drop_nan):
+    """Register user terms, then read the logs (the order matters for specs naming them)."""
+    from aotfit.logs import read_logs
+    from aotfit.models import load_user_terms
+
+    if terms_file:
+        load_user_terms(terms_file)
+    return read_logs(list(paths), unsigned_force=unsigned_force, drop_nan=drop_nan)
