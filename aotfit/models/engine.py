@@ -173,6 +173,11 @@ class Series:
     def __len__(self) -> int:
         return len(self.v)
 
+    def kernel_arrays(self) -> tuple:
+        """The arguments :func:`forward` and :func:`sse_batch` take after the parameters."""
+        consts = np.array([self.v_eps, self.n_ref, V_STAR])
+        return (self.t, self.dt, self.v, self.dx, self.dx_after, self.normal, self.starts, consts)
+
     def segments(self):
         """Yield ``(lo, hi)`` index pairs of the segments."""
         for i in range(len(self.starts) - 1):

@@ -134,20 +134,7 @@ class Model:
             return engine.forward_reference(self.terms, self.as_dict(p), series)
         plan, ix = self._plan(series.steady)
         out = np.empty(len(series))
-        engine.forward(
-            plan,
-            ix,
-            p,
-            series.t,
-            series.dt,
-            series.v,
-            series.dx,
-            series.dx_after,
-            series.normal,
-            series.starts,
-            _consts(series),
-            out,
-        )
+        engine.forward(plan, ix, p, *series.kernel_arrays(), out)
         return out
 
     def evaluate_reference(self, values, series: engine.Series) -> np.ndarray:
@@ -167,22 +154,7 @@ class Model:
                 if P.shape[0] * len(series) >= engine.PARALLEL_MIN_WORK
                 else engine.sse_batch_serial
             )
-            kernel(
-                plan,
-                ix,
-                P,
-                series.t,
-                series.dt,
-                series.v,
-                series.dx,
-                series.dx_after,
-                series.normal,
-                series.starts,
-                _consts(series),
-                y,
-                w,
-                out,
-            )
+            kernel(plan, ix, P, *series.kernel_arrays(), y, w, out)
             return out
         for i, p in enumerate(P):
             with np.errstate(all="ignore"):
@@ -193,10 +165,6 @@ class Model:
 
     def to_dict(self) -> dict:
         return {"model": self.spec, "terms": [t.to_dict() for t in self.terms]}
-
-
-def _consts(series: engine.Series) -> np.ndarray:
-    return np.array([series.v_eps, series.n_ref, engine.V_STAR])
 
 
 def _build(terms: list[Term]) -> Model:
