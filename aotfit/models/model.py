@@ -82,6 +82,16 @@ class Model:
         ps = self.param_specs
         return np.array([p.lower for p in ps]), np.array([p.upper for p in ps])
 
+    def random_values(self, rng: np.random.Generator) -> dict[str, float]:
+        """Parameter values drawn uniformly within the bounds (log-uniformly on log scales)."""
+        out = {}
+        for p in self.param_specs:
+            if p.log:
+                out[p.name] = float(np.exp(rng.uniform(np.log(p.lower), np.log(p.upper))))
+            else:
+                out[p.name] = float(rng.uniform(p.lower, p.upper))
+        return out
+
     def vector(self, values: Mapping[str, float] | np.ndarray) -> np.ndarray:
         """Parameter vector in the order of :attr:`names` (missing names take defaults)."""
         if isinstance(values, np.ndarray):

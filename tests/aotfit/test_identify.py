@@ -50,16 +50,6 @@ def test_recovers_known_parameters(spec, kind, truth):
     assert not [w for w in res.warnings if "identifiable" in w], res.warnings
 
 
-def _random_truth(model, rng):
-    vals = {}
-    for p in model.param_specs:
-        if p.log:
-            vals[p.name] = float(np.exp(rng.uniform(np.log(p.lower), np.log(p.upper))))
-        else:
-            vals[p.name] = float(rng.uniform(p.lower, p.upper))
-    return vals
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("spec,kind", [("stribeck", "tribometer"), ("dahl", "shaker")])
 def test_pso_lsq_reaches_truth_rmse_for_random_truths(spec, kind):
@@ -69,7 +59,7 @@ def test_pso_lsq_reaches_truth_rmse_for_random_truths(spec, kind):
     hits, report = 0, []
     for i in range(20):
         while True:  # a truth whose force never changes sign makes a log the reader refuses
-            truth = _random_truth(model, rng)
+            truth = model.random_values(rng)
             try:
                 if kind == "tribometer":
                     log = synth.tribometer(spec, truth, seed=i, stage_duration=30.0)

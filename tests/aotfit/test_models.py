@@ -16,16 +16,6 @@ from aotfit.models.base import ParamSpec, Term, register
 BUILTIN = [t.name for t in all_terms() if t.builtin]
 
 
-def _random_values(model, rng):
-    vals = {}
-    for p in model.param_specs:
-        if p.log:
-            vals[p.name] = float(np.exp(rng.uniform(np.log(p.lower), np.log(p.upper))))
-        else:
-            vals[p.name] = float(rng.uniform(p.lower, p.upper))
-    return vals
-
-
 def _series(rng, n=3000, segments=2, varying_load=True):
     segs = []
     for i in range(segments):
@@ -53,7 +43,7 @@ class TestEveryTerm:
         model = parse_spec(_spec_with(term))
         series = _series(rng)
         for _ in range(5):
-            vals = _random_values(model, rng)
+            vals = model.random_values(rng)
             fast = model.evaluate(vals, series)
             ref = model.evaluate_reference(vals, series)
             scale = max(np.max(np.abs(ref)), 1e-300)
@@ -71,7 +61,7 @@ class TestEveryTerm:
     @pytest.mark.parametrize("name", ["coulomb", "stribeck", "viscous", "load_exponent", "drift"])
     def test_static_odd_in_velocity(self, name, rng):
         model = parse_spec(_spec_with(next(t for t in all_terms() if t.name == name)))
-        vals = _random_values(model, rng)
+        vals = model.random_values(rng)
         t = np.linspace(0, 10, 500)
         v = np.linspace(-5e-3, 5e-3, 500)
         f_pos = model.evaluate(vals, Series.from_segments([(t, v, 40.0)], v_eps=1e-6))
@@ -84,7 +74,7 @@ class TestEveryTerm:
         model = parse_spec(_spec_with(next(t for t in all_terms() if t.name == name)))
         series = _series(rng, varying_load=False)
         for _ in range(5):
-            vals = _random_values(model, rng)
+            vals = model.random_values(rng)
             if "sigma1" in vals:
                 vals["sigma1"] = 0.0
             f = model.evaluate(vals, series)
