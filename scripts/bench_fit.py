@@ -55,7 +55,7 @@ def _straightforward(
 ):
     """PSO with a Python loop over particles, then lmfit on the same plain model."""
     import lmfit
-    from pyswarms.single import GlobalBestPSO
+    from aotfit.identify import _quiet_pyswarms  # pyswarms writes ./report.log otherwise
 
     lo = np.where(logscale, np.log(lower), lower)
     hi = np.where(logscale, np.log(upper), upper)
@@ -76,15 +76,18 @@ def _straightforward(
         return out
 
     np.random.seed(seed)
-    opt = GlobalBestPSO(
-        n_particles=n_particles,
-        dimensions=len(lower),
-        options={"c1": 1.49, "c2": 1.49, "w": 0.72},
-        bounds=(np.zeros(len(lower)), np.ones(len(lower))),
-        ftol=1e-6,
-        ftol_iter=15,
-    )  # the same stopping rule as aotfit's swarm
-    t0 = time.perf_counter()
+    with _quiet_pyswarms():
+        from pyswarms.single import GlobalBestPSO
+
+        opt = GlobalBestPSO(
+            n_particles=n_particles,
+            dimensions=len(lower),
+            options={"c1": 1.49, "c2": 1.49, "w": 0.72},
+            bounds=(np.zeros(len(lower)), np.ones(len(lower))),
+            ftol=1e-6,
+            ftol_iter=15,
+        )  # the same stopping rule as aotfit's swarm
+        t0 = time.perf_counter()
     run_iters = sample_iters or iters
     _, best = opt.optimize(objective, iters=run_iters, verbose=False)
     t_pso = time.perf_counter() - t0

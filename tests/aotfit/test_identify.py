@@ -149,3 +149,15 @@ def test_to_dict_schema():
     assert set(d["metrics"]) == {"rmse", "nrmse", "r2", "aic", "bic", "n"}
     assert d["params"]["mu_c"]["unit"] == "-"
     assert d["logs"][0]["kind"] == "tribometer"
+
+
+def test_pso_writes_no_report_log_and_leaves_logging_alone(tmp_path, monkeypatch):
+    """pyswarms' Reporter would configure the root logger and write ./report.log."""
+    import logging
+
+    monkeypatch.chdir(tmp_path)
+    before = list(logging.getLogger().handlers)
+    log = synth.tribometer("coulomb", dict(mu_c=0.25), seed=1, stage_duration=5.0)
+    fit("coulomb", [log], seed=0, method="pso", pso_iters=3)
+    assert not (tmp_path / "report.log").exists()
+    assert logging.getLogger().handlers == before
