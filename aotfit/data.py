@@ -81,6 +81,23 @@ class FitData:
         mask[::m] = True
         return self.subset(mask)
 
+    def windows(self, max_samples: int, n_windows: int = 8) -> "FitData":
+        """``n_windows`` contiguous blocks spread evenly over the data, ``max_samples`` in all.
+
+        For models with a state (Dahl, LuGre, rate-and-state), which every-m-th-sample
+        thinning would break: inside a block the sample sequence is intact, and the
+        state restarts at each block's first sample (steady sliding), as at the start of
+        a log.
+        """
+        if self.n <= max_samples:
+            return self
+        width = max(max_samples // n_windows, 2)
+        starts = np.linspace(0, self.n - width, n_windows).astype(np.int64)
+        mask = np.zeros(self.n, dtype=bool)
+        for lo in starts:
+            mask[lo : lo + width] = True
+        return self.subset(mask)
+
 
 def _target_of(logs: list[Log]) -> str:
     forces = [

@@ -12,7 +12,9 @@ Methods (chosen by name from :data:`METHODS`):
     by a numba kernel parallel over particles. pyswarms draws from numpy's
     global generator: it is seeded with ``seed`` and restored afterwards. For
     static models on long logs the swarm sees every m-th sample (at most
-    ``pso_max_samples``), which leaves a pointwise model's optimum unbiased.
+    ``pso_max_samples``), which leaves a pointwise model's optimum unbiased;
+    models with a state see 8 contiguous windows spread over the data (at most
+    4·``pso_max_samples`` samples in all), since thinning would break the state.
 ``lsq``
     lmfit's bounded trust-region least squares (scipy ``least_squares``) on
     all samples, from the PSO best or from a data-based guess; log-scaled
@@ -180,7 +182,9 @@ def _quiet_pyswarms():
 
 
 def _pso(model, data, space, seed, n_particles, iters, max_samples, progress):
-    sub = data.decimate(max_samples) if _pointwise(model) else data
+    # the swarm explores on at most max_samples samples: every m-th one for pointwise
+    # models, contiguous windows for models with a state; least squares then use all
+    sub = data.decimate(max_samples) if _pointwise(model) else data.windows(4 * max_samples)
     counter = {"nfev": 0}
     bar = _progress_bar(iters, f"PSO {model.spec}") if progress else None
 

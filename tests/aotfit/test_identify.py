@@ -161,3 +161,18 @@ def test_pso_writes_no_report_log_and_leaves_logging_alone(tmp_path, monkeypatch
     fit("coulomb", [log], seed=0, method="pso", pso_iters=3)
     assert not (tmp_path / "report.log").exists()
     assert logging.getLogger().handlers == before
+
+
+def test_long_dynamic_log_searches_on_windows_and_still_recovers():
+    """80 000 samples of a Dahl shaker log: the swarm sees 8 windows, least squares all."""
+    from aotfit.data import prepare
+
+    truth = dict(mu_c=0.25, sigma0=1.5e5, alpha=1.0)
+    log = synth.shaker("dahl", truth, seed=4, frequency=8.0, amplitude=3e-4, duration=40.0)
+    data = prepare([log])
+    sub = data.windows(32000)
+    assert sub.n == 32000 and len(sub.series.starts) - 1 == 8
+    res = fit("dahl", data, seed=0)
+    assert res.metrics["n"] == 80000
+    for k, v in truth.items():
+        assert res.params[k].value == pytest.approx(v, rel=0.01), k
