@@ -138,6 +138,8 @@ class SimResult:
     creep: float = float("nan")
     drift: float = float("nan")
     settle_history: tuple[tuple[float, float, float], ...] = field(default=(), repr=False)
+    steady_rule: str = ""
+    delta_wob_window: float = float("nan")
     normal_avg: np.ndarray | None = field(default=None, repr=False)
     buckling: dict | None = field(default=None, repr=False)
 
@@ -195,6 +197,8 @@ class SimResult:
             "settled": self.settled,
             "creep": self.creep,
             "drift_N": self.drift,
+            "steady_rule": self.steady_rule,
+            "delta_wob_window_N": self.delta_wob_window,
             "window_s": list(self.window),
             "wall_speed_m_s": self.wall_speed,
             "buckling": None
@@ -362,6 +366,8 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
         creep=float(steady.get("creep", float("nan"))),
         drift=float(steady.get("drift", float("nan"))),
         settle_history=tuple(steady.get("history", ())),
+        steady_rule=str(steady.get("rule", "")),
+        delta_wob_window=float(steady.get("delta_wob_window", delta_wob(f_pre, f_avg))),
         normal_avg=np.asarray(steady.get("normal_avg", st.normal)).copy(),
         buckling=buck,
     )

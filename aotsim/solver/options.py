@@ -63,6 +63,12 @@ class SolverOptions:
         Recompute the contact force from the mean tension after every block of
         the steady rule (:mod:`aotsim.solver.contact`); False keeps it at the
         steady tension's.
+    steady_rule : {"extrapolate", "window"}
+        How the steady rule ends (:mod:`aotsim.solver.steady_rule`):
+        ``"extrapolate"`` (default) stops as soon as the creep of ΔWOB towards
+        its steady value can be extrapolated (an exponential fitted to the
+        window means) or the window is steady; ``"window"`` waits until the
+        window itself is steady (the reference; up to 3× longer).
     """
 
     ds: float | None = None
@@ -81,3 +87,4 @@ class SolverOptions:
     steady_tol: float | None | str = "case"
     max_settle_time: float | None = None
     update_contact: bool = True
+    steady_rule: str = "extrapolate"

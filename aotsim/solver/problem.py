@@ -107,7 +107,7 @@ class Problem:
     meta: dict = field(default_factory=dict)
     steady_tol: float | None = None  # None: fixed window; else run until steady
     max_settle_time: float = 200.0  # [s] cap of the steady rule
-    steady_rule: str = "jump"  # "jump" (quasi-static jumps) or "creep" (steady_rule.py)
+    steady_rule: str = "extrapolate"  # or "window" (steady_rule.RULES)
     update_contact: bool = True  # contact force from each block's mean tension
 
 
@@ -197,6 +197,7 @@ def make_problem(
     steady_tol: float | None = None,
     max_settle_time: float = 200.0,
     update_contact: bool = True,
+    steady_rule: str = "extrapolate",
 ) -> Problem:
     """Steady state, stability check, time step and averaging window for a chain.
 
@@ -210,6 +211,11 @@ def make_problem(
     """
     if steady_tol is not None and not steady_tol > 0:
         raise CaseError(f"steady_tol must be > 0 or None, got {steady_tol!r}", key="steady_tol")
+    if steady_rule not in ("extrapolate", "window"):
+        raise CaseError(
+            f"steady_rule must be 'extrapolate' or 'window', got {steady_rule!r}",
+            key="steady_rule",
+        )
     if drive.mode not in MODES:
         raise CaseError(f"mode must be one of {MODES}, got {drive.mode!r}", key="mode")
     if drive.excitation not in EXCITATIONS:
@@ -268,6 +274,7 @@ def make_problem(
         steady_tol=steady_tol,
         max_settle_time=max(float(max_settle_time), start * dt),
         update_contact=update_contact,
+        steady_rule=steady_rule,
     )
 
 
@@ -350,4 +357,5 @@ def problem_from_case(
             else opts.max_settle_time
         ),
         update_contact=opts.update_contact,
+        steady_rule=opts.steady_rule,
     )

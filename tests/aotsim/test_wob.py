@@ -126,7 +126,8 @@ def test_averaging_window_is_steady_creep_and_convergence():
     fixed = solver.run(case, steady_tol=None)
     ref = solver.run(case, steady_tol=None, settle_time=60.0)
     # the fixed windows keep the steady contact force: compare the rule with it frozen too
-    auto = solver.run(case, update_contact=False)
+    # (the window rule: the run waits for a steady window; the default extrapolates)
+    auto = solver.run(case, update_contact=False, steady_rule="window")
     assert abs(ref.creep) < 0.01, f"reference run still creeps at {ref.creep:+.3f}"
     assert fixed.creep > 1.0, f"fixed window creep {fixed.creep:+.3f} (expected the transient)"
     assert auto.settled and abs(auto.creep) < 0.1, (auto.settled, auto.creep)
@@ -139,6 +140,50 @@ def test_averaging_window_is_steady_creep_and_convergence():
     # the steady state: every node's mean velocity is ROP, so the hook load carries ΔWOB
     gain = ref.hookload_avg - ref.hookload_pre
     assert abs(gain - ref.delta_wob) < 0.01 * ref.delta_wob, (gain, ref.delta_wob)
+
+
+def test_extrapolated_steady_rule_against_a_tight_reference():
+    """The default rule extrapolates the creep of ΔWOB and stops early, within 1 % of the
+    window rule run to steady_tol 0.001 (the reference), in at most 70 % of its time."""
+    from pathlib import Path
+
+    from aotsim.case import load_case
+
+    case = load_case(Path(__file__).parent / "data" / "short.toml")
+    for kw in ({}, {"update_contact": False}):
+        fast = solver.run(case, **kw)
+        ref = solver.run(case, steady_rule="window", steady_tol=0.001, max_settle_time=120, **kw)
+        assert ref.settled and ref.steady_rule == "window" and abs(ref.creep) < 0.02, ref.creep
+        assert fast.settled and fast.steady_rule == "extrapolated", (fast.steady_rule, kw)
+        err = abs(fast.delta_wob - ref.delta_wob) / ref.delta_wob
+        assert err < 0.01, (kw, fast.delta_wob, ref.delta_wob)
+        assert fast.simulated_time <= 0.7 * ref.simulated_time, (
+            fast.simulated_time,
+            ref.simulated_time,
+        )
+        # the reported profile is the extrapolated one: ΔWOB is its sum
+        assert fast.delta_wob == pytest.approx(
+            float(np.sum(fast.friction_pre - fast.friction_avg)), rel=1e-12
+        )
+        # the extrapolation moved ΔWOB by the drift it reports, toward the reference
+        assert fast.delta_wob - fast.delta_wob_window == pytest.approx(fast.drift, rel=1e-9)
+        assert abs(fast.delta_wob - ref.delta_wob) < abs(fast.delta_wob_window - ref.delta_wob)
+    with pytest.raises(ValueError, match="steady_rule"):
+        solver.run(case, steady_rule="jump")
+
+
+def test_creep_fit_recovers_an_exponential():
+    from aotsim.solver.steady_rule import creep_estimate, creep_fit
+
+    t = np.arange(10.0, 30.0, 0.625)
+    d = 1e5 + 4e3 * np.exp(-(t - 10.0) / 8.0)
+    c, a, tau, rms = creep_fit(t, d)
+    assert c == pytest.approx(1e5, rel=2e-4) and tau == pytest.approx(8.0, rel=0.05)
+    assert rms < 1e-3 * 4e3
+    hist = [(ti, di, 0.0) for ti, di in zip(t, d)]
+    est = creep_estimate(hist, 8, 0.625)
+    assert est["value"] == pytest.approx(1e5, rel=2e-4)
+    assert creep_estimate(hist[:12], 8, 0.625) is None  # too short a stretch to fit
 
 
 def test_contact_force_follows_the_mean_tension_in_the_build():

@@ -1,0 +1,103 @@
+"""The steady rule on JHW-X (issue 10): the default rule against a tight reference run.
+
+    .venv/bin/python scripts/bench_steady.py [--combos all] [--ref-tol 0.001] [--ref-time 400]
+        [--out steady.json] [--reuse steady.json]
+
+For Coulomb (the case's μ = 0.25) and each of the twelve bundled stribeck fits
+(``bench_solver.BUNDLED_STRIBECK``, the fits ``make demo`` makes, each run with
+its fluid's ``[fluids.*]`` table, as ``aotsim wob`` does), two runs:
+
+* the default rule (``steady_rule="extrapolate"``, ``steady_tol`` 0.01);
+* the reference: the window rule (``steady_rule="window"``) with ``--ref-tol``
+  and up to ``--ref-time`` simulated seconds. ``--ref-tol 1e-12 --ref-time 160``
+  runs every reference to 160 s (the window rule never meets that tolerance).
+
+Reported per row: ΔWOB of both, the deviation, the simulated time and the wall
+time of each, the vibration lengths. References are slow (minutes each on a
+shared machine): ``--out`` stores every row as JSON, ``--reuse`` takes the
+references from such a file instead of running them again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from bench_solver import BUNDLED_STRIBECK, CASE, bundled_stribeck  # noqa: E402
+
+from aotsim.case import load_case  # noqa: E402
+from aotsim.solver import run  # noqa: E402
+
+
+def _one(case, combo: str, **kw) -> dict:
+    if combo == "coulomb":
+        c, wf = case, None
+    else:
+        c, wf = case.for_fluid(combo.split("/")[1]), bundled_stribeck(combo)
+    t = time.perf_counter()
+    r = run(c, wf, **kw)
+    return {
+        "delta_wob_N": r.delta_wob,
+        "delta_wob_window_N": r.delta_wob_window,
+        "simulated_s": r.simulated_time,
+        "wall_s": time.perf_counter() - t,
+        "rule": r.steady_rule,
+        "settled": r.settled,
+        "creep": r.creep,
+        "vibration_length_m": r.vibration_length,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--combos", default="all", help="'all' or a comma list (coulomb, G105/OBM/shale …)"
+    )
+    ap.add_argument("--ref-tol", type=float, default=0.001)
+    ap.add_argument("--ref-time", type=float, default=400.0)
+    ap.add_argument("--out", help="write the rows as JSON")
+    ap.add_argument("--reuse", help="take the references from this JSON (an --out file)")
+    a = ap.parse_args(argv)
+    combos = ["coulomb", *BUNDLED_STRIBECK] if a.combos == "all" else a.combos.split(",")
+    case = load_case(CASE)
+    old = {}
+    if a.reuse:
+        old = {r["combo"]: r["reference"] for r in json.load(open(a.reuse))["rows"]}
+    rows = []
+    print(
+        f"{'':22s}{'ΔWOB default':>14s}{'reference':>12s}{'dev':>8s}{'sim s':>8s}{'ref s':>7s}"
+        f"{'wall s':>8s}{'ref wall':>9s}{'vib m':>7s}{'ref vib':>8s}  rule"
+    )
+    for combo in combos:
+        fast = _one(case, combo)
+        ref = old.get(combo) or _one(
+            case, combo, steady_rule="window", steady_tol=a.ref_tol, max_settle_time=a.ref_time
+        )
+        dev = fast["delta_wob_N"] / ref["delta_wob_N"] - 1.0
+        rows.append({"combo": combo, "default": fast, "reference": ref, "deviation": dev})
+        print(
+            f"{combo:22s}{fast['delta_wob_N']:14.0f}{ref['delta_wob_N']:12.0f}{100 * dev:+7.2f}%"
+            f"{fast['simulated_s']:8.2f}{ref['simulated_s']:7.1f}{fast['wall_s']:8.1f}"
+            f"{ref['wall_s']:9.1f}{fast['vibration_length_m']:7.0f}"
+            f"{ref['vibration_length_m']:8.0f}  {fast['rule']}",
+            flush=True,
+        )
+    worst = max(rows, key=lambda r: abs(r["deviation"]))
+    longest = max(r["default"]["simulated_s"] for r in rows)
+    print(
+        f"worst deviation {100 * worst['deviation']:+.2f}% ({worst['combo']}); longest default run "
+        f"{longest:.2f} s simulated; target: within 1 % in <= 20 s "
+        f"({'met' if abs(worst['deviation']) <= 0.01 and longest <= 20 else 'NOT met'})"
+    )
+    if a.out:
+        with open(a.out, "w") as fh:
+            json.dump({"ref_tol": a.ref_tol, "ref_time": a.ref_time, "rows": rows}, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
