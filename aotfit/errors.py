@@ -9,6 +9,10 @@ class LogFormatError(ValueError):
     """A lab log cannot be read: the message names file, line, column and what was expected."""
 
 
+class ProfileError(LogFormatError):
+    """A rig profile (TOML) is malformed: the message names the file, the key, what was expected."""
+
+
 class ModelSpecError(ValueError):
     """A model spec string is malformed or names an unknown term."""
 

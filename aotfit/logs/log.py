@@ -5,27 +5,17 @@ from __future__ import annotations
 import hashlib
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from aotfit.errors import LogFormatError
+from aotfit.logs.frozen import _FrozenDict, _freeze
 from aotfit.logs.meta import _meta_from_mapping
 from aotfit.logs.names import _SI_UNITS, CANONICAL_COLUMNS, _canonical_name
+from aotfit.logs.options import ReadOptions, _as_options
 from aotfit.logs.rules import _check_required, _finish, _resolve_kind
-
-
-class _FrozenDict(dict):
-    """A dict that refuses mutation but still pickles (unlike MappingProxyType)."""
-
-    def _readonly(self, *args: Any, **kwargs: Any) -> None:
-        raise TypeError("Log mappings are read-only")
-
-    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _readonly  # type: ignore
-
-    def __reduce__(self) -> tuple[type, tuple[dict]]:
-        return (type(self), (dict(self),))
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -52,6 +42,15 @@ class Log:
         True when ``velocity`` was computed from position/displacement.
     dropped_rows : int
         Rows with missing values dropped because ``drop_nan=True``.
+    provenance : Mapping[str, Any]
+        How the log was read (read-only, JSON-ready): ``profile`` (``{"path", "name"}``
+        or None), ``columns`` (canonical name -> the header it was read from),
+        ``sign`` (``{"mode", "flipped", "positive_work_share", "ambiguous", "column"}``,
+        see ``docs/log-format.md``) and ``normal_force`` (``{"source": "column" |
+        "metadata" | "option" | "none", "value_N": ...}``, the mean for a column).
+    warnings : tuple of str
+        What the reader did that the user must know (a flipped sign, an ignored
+        option), one sentence each, without the path.
     """
 
     path: str
@@ -62,6 +61,8 @@ class Log:
     units: Mapping[str, str]
     velocity_derived: bool = False
     dropped_rows: int = 0
+    provenance: Mapping[str, Any] = field(default_factory=_FrozenDict)
+    warnings: tuple[str, ...] = ()
 
     def __repr__(self) -> str:
         return (
@@ -163,12 +164,16 @@ class Log:
             "rock": self.rock,
             "replicate": self.replicate,
             "n_rows": self.n_rows,
+            "provenance": _plain(self.provenance),
+            "warnings": list(self.warnings),
         }
 
     @classmethod
     def _from_fields(cls, fields: dict[str, Any]) -> Log:
         """Build a log from the fields :func:`~aotfit.logs.rules._finish` returns."""
         frozen = {k: _FrozenDict(fields[k]) for k in ("meta", "columns", "units")}
+        frozen["provenance"] = _freeze(dict(fields.get("provenance") or {}))
+        frozen["warnings"] = tuple(fields.get("warnings") or ())
         return cls(**{**fields, **frozen})
 
     @classmethod
@@ -179,9 +184,10 @@ class Log:
         meta: Mapping[str, Any] | None = None,
         path: str = "<memory>",
         units: Mapping[str, str] | None = None,
+        options: ReadOptions | None = None,
         *,
-        unsigned_force: bool = False,
-        drop_nan: bool = False,
+        unsigned_force: bool | None = None,
+        drop_nan: bool | None = None,
     ) -> Log:
         """Build a log from SI arrays, checking the same rules as the file reader.
 
@@ -197,8 +203,11 @@ class Log:
             Label used in error messages.
         units : Mapping[str, str], optional
             Unit strings to record; SI names by default.
+        options : ReadOptions, optional
+            As for :func:`read_log`: the sign rule, a known normal load, a profile's
+            ``kind``/``sign``/``meta`` (its column map and units apply to files only).
         unsigned_force, drop_nan : bool
-            As for :func:`read_log`.
+            As for :func:`read_log` (override `options`).
 
         Returns
         -------
@@ -210,6 +219,8 @@ class Log:
             Unknown kind, missing required column, ragged or non-finite arrays,
             time not increasing, or an unsigned force (see :func:`read_log`).
         """
+        opts = _as_options(options, unsigned_force=unsigned_force, drop_nan=drop_nan)
+        headers: dict[str, str] = {}
         arrays: dict[str, np.ndarray] = {}
         for raw_name, values in columns.items():
             name = _canonical_name(str(raw_name))
@@ -226,11 +237,18 @@ class Log:
                     f"{path}: column {name!r}: expected a 1-D array, got shape {array.shape}"
                 )
             arrays[name] = array
+            headers[name] = str(raw_name)
         if len({a.size for a in arrays.values()}) > 1:
             sizes = ", ".join(f"{k}={a.size}" for k, a in arrays.items())
             raise LogFormatError(f"{path}: expected columns of one length, got {sizes}")
         clean_meta = _meta_from_mapping(meta or {}, path)
         declared = clean_meta.pop("kind", None)
+        profile_kind = opts.requested_kind
+        if profile_kind and kind != profile_kind:
+            raise LogFormatError(
+                f"{path}: conflicting kind: the caller asked for {kind!r}, the options for "
+                f"{profile_kind!r}"
+            )
         found = _resolve_kind(path, None, declared, kind, set(arrays))
         _check_required(path, None, found, list(arrays), clean_meta)
         unit_strings = {name: _SI_UNITS[CANONICAL_COLUMNS.get(name, "")] for name in arrays}
@@ -249,7 +267,16 @@ class Log:
                 unit_strings,
                 lambda row: f"{path}: row {row}",
                 None,
-                unsigned_force,
-                drop_nan,
+                opts,
+                headers,
             )
         )
+
+
+def _plain(value: Any) -> Any:
+    """Read-only mappings and tuples back to plain dicts and lists (for JSON)."""
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value

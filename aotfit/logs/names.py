@@ -40,20 +40,37 @@ _META_QUANTITIES: dict[str, tuple[str, str]] = {
     "drive_velocity": (_SPEED, "m/s"),
 }
 
-#: Short header names accepted for canonical columns (after lower-casing).
+#: Header names accepted for canonical columns (after lower-casing, spaces and hyphens
+#: to underscores). Only names whose meaning does not depend on the rig: ``Fx``,
+#: ``Fy``, ``Fz`` are not here (which axis is normal depends on how the rig is
+#: built; a profile's ``[columns]`` or ``--column`` places them).
 _ALIASES: dict[str, str] = {
     "mu": "friction_coefficient",
+    "µ": "friction_coefficient",
+    "μ": "friction_coefficient",
     "cof": "friction_coefficient",
+    "coef": "friction_coefficient",
+    "coefficient_of_friction": "friction_coefficient",
     "disp": "displacement",
+    "displ": "displacement",
     "slip": "displacement",
     "x": "position",
+    "pos": "position",
     "t": "time",
     "v": "velocity",
+    "vel": "velocity",
     "fn": "normal_force",
     "normal": "normal_force",
+    "load": "normal_force",
+    "normal_load": "normal_force",
     "ff": "friction_force",
     "friction": "friction_force",
 }
+
+#: A column named like this (alias ``friction``) holds the coefficient when its unit
+#: is dimensionless, or when it has no unit and every value is below this bound.
+_AMBIGUOUS_FRICTION = "friction"
+_COEFFICIENT_BOUND = 2.0
 
 _SI_UNITS: dict[str, str] = {
     "[time]": "s",
@@ -93,6 +110,11 @@ _UNIT_CHARS_RE = re.compile(r"[\w .*/^()%°µμΩ·-]+")
 _DIMENSIONLESS = frozenset({"", "-", "1"})
 
 
+def _normal_name(raw: str) -> str:
+    """Lower case, quotes stripped, runs of spaces and hyphens as one underscore."""
+    return re.sub(r"[\s\-]+", "_", raw.strip().strip('"').strip().lower())
+
+
 def _canonical_name(raw: str) -> str:
-    name = re.sub(r"[\s\-]+", "_", raw.strip().strip('"').strip().lower())
+    name = _normal_name(raw)
     return _ALIASES.get(name, name)

@@ -2,14 +2,32 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from typing import Any
+from collections.abc import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from aotfit.errors import LogFormatError
-from aotfit.logs.names import _SIGN_TOL, _SIGNED, KINDS
+from aotfit.logs.names import _SIGN_TOL, _SIGNED, CANONICAL_COLUMNS, KINDS
+from aotfit.logs.sign import FLIP_ABOVE, decide, positive_work_share
 from aotfit.logs.velocity import derive_velocity
+
+if TYPE_CHECKING:
+    from aotfit.logs.options import ReadOptions
+
+
+def _unplaced_hint(unplaced: Sequence[str], canonical: str = "friction_force") -> str:
+    """How to map header cells no known name placed (empty if there are none)."""
+    if not unplaced:
+        return ""
+    return (
+        "map them with --profile FILE (a rig profile, see datasets/profiles/README.md) or "
+        f"--column CANONICAL=HEADER, e.g. --column {canonical}={unplaced[0]!r}"
+    )
+
+
+def _cells(unplaced: Sequence[str]) -> str:
+    return ", ".join(repr(c) for c in unplaced)
 
 
 def _infer_kind(names: set[str]) -> str | None:
@@ -30,6 +48,7 @@ def _resolve_kind(
     requested: str | None,
     names: set[str],
     kind_line: int | None = None,
+    unplaced: Sequence[str] = (),
 ) -> str:
     if requested is not None and requested not in KINDS:
         raise LogFormatError(
@@ -53,6 +72,11 @@ def _resolve_kind(
             raise LogFormatError(
                 f"{at}: cannot infer the kind from columns ({listed}): expected "
                 "a '# kind: tribometer|shaker|curve' line"
+                + (
+                    f"; columns {_cells(unplaced)} have no known name: " + _unplaced_hint(unplaced)
+                    if unplaced
+                    else ""
+                )
             )
         return inferred
     if inferred is not None and inferred != chosen:
@@ -64,8 +88,14 @@ def _resolve_kind(
 
 
 def _check_required(
-    path: str, header_line: int | None, kind: str, names: list[str], meta: Mapping[str, Any]
+    path: str,
+    header_line: int | None,
+    kind: str,
+    names: list[str],
+    meta: Mapping[str, Any],
+    unplaced: Sequence[str] = (),
 ) -> None:
+    """Refuse a log without the columns its kind needs (a normal force is never required)."""
     have = set(names)
     need: list[tuple[str, ...]] = {
         "tribometer": [
@@ -73,20 +103,20 @@ def _check_required(
             ("velocity", "position"),
             ("friction_force", "friction_coefficient"),
         ],
-        "shaker": [("time",), ("displacement",), ("friction_force",)],
+        "shaker": [("time",), ("displacement",), ("friction_force", "friction_coefficient")],
         "curve": [("velocity",), ("friction_coefficient",)],
     }[kind]
-    force_only = "friction_force" in have and "friction_coefficient" not in have
-    if (
-        (kind == "shaker" or force_only)
-        and "normal_force" not in have
-        and "normal_load" not in meta
-    ):
-        need.append(("normal_force", "normal_load (metadata)"))
     at = f"{path}:{header_line}" if header_line else path
     for options in need:
         if not have.intersection(options):
             wanted = " or ".join(f"'{o}'" for o in options)
+            if unplaced:
+                placed = [n for n in names if n in CANONICAL_COLUMNS]
+                raise LogFormatError(
+                    f"{at}: could not place columns {_cells(unplaced)} (no known name), and "
+                    f"without them the {kind} log has no {wanted} column (placed: "
+                    f"{', '.join(placed) or 'none'}); " + _unplaced_hint(unplaced, options[0])
+                )
             raise LogFormatError(
                 f"{at}: {kind} log is missing required column {wanted}; "
                 f"columns present: {', '.join(names) or 'none'}"
@@ -124,15 +154,17 @@ def _finish(
     units: dict[str, str],
     where: Callable[[int], str],
     cell: Callable[[int, int], str] | None,
-    unsigned_force: bool,
-    drop_nan: bool,
+    options: ReadOptions,
+    headers: Mapping[str, str],
 ) -> dict[str, Any]:
     """Apply the row rules shared by files and arrays, derive velocity, apply the sign rule.
 
     `where(row)` names a row in messages (``path:LINE`` or ``path: row N``);
-    `cell(row, col)` returns the text of a cell when there is a file. Returns the
+    `cell(row, col)` returns the text of a cell when there is a file; `headers`
+    maps each canonical column to the header it was read from. Returns the
     fields of a :class:`~aotfit.logs.log.Log` (see ``Log._from_fields``).
     """
+    unsigned_force, drop_nan = options.unsigned_force, options.drop_nan
     names = list(columns)
     table = np.column_stack([columns[n] for n in names]) if names else np.empty((0, 0))
     nan_rows, nan_cols = np.nonzero(np.isnan(table))
@@ -193,8 +225,18 @@ def _finish(
                 f"it never changes sign while the velocity does; if the log records magnitudes, "
                 f"pass unsigned_force=True (--unsigned-force) to take the sign from the velocity"
             )
+    warnings: list[str] = []
+    sign = _apply_sign(kind, columns, options.sign_mode, warnings)
+    meta, normal = _normal_force(columns, meta, options, warnings)
     for array in columns.values():
         array.flags.writeable = False
+    profile = options.profile
+    provenance = {
+        "profile": None if profile is None else {"path": profile.path, "name": profile.name},
+        "columns": {n: headers.get(n, n) for n in columns if n != "velocity" or not derived},
+        "sign": sign,
+        "normal_force": normal,
+    }
     return {
         "path": path,
         "kind": kind,
@@ -204,4 +246,79 @@ def _finish(
         "units": units,
         "velocity_derived": derived,
         "dropped_rows": dropped,
+        "provenance": provenance,
+        "warnings": tuple(warnings),
     }
+
+
+def _apply_sign(
+    kind: str, columns: dict[str, np.ndarray], mode: str, warnings: list[str]
+) -> dict[str, Any]:
+    """Measure the positive-work share, flip the signed columns if the rule says so."""
+    name = "friction_force" if "friction_force" in columns else "friction_coefficient"
+    raw = positive_work_share(columns["velocity"], columns[name], time_series=kind != "curve")
+    share = None if raw is None else round(raw, 3)
+    flipped, ambiguous = decide(mode, raw)
+    if flipped:
+        for signed in _SIGNED:
+            if signed in columns:
+                columns[signed] = -columns[signed]
+    pct = "?" if raw is None else f"{100 * raw:.0f} %"
+    if flipped and mode == "auto":
+        warnings.append(
+            f"friction sign flipped: the friction did positive work on the specimen in {pct} "
+            "of the sliding power (--force-sign as-is keeps it)"
+        )
+    elif flipped:
+        warnings.append(
+            f"friction sign flipped as asked (force_sign 'flip'; share as recorded {pct})"
+        )
+    elif ambiguous:
+        warnings.append(
+            f"friction sign ambiguous: the friction did positive work on the specimen in {pct} "
+            "of the sliding power; kept as recorded (check it; --force-sign flip flips it)"
+        )
+    elif mode == "as-is" and raw is not None and raw > FLIP_ABOVE:
+        warnings.append(
+            f"friction sign kept as recorded (--force-sign as-is) although the friction does "
+            f"positive work on the specimen in {pct} of the sliding power"
+        )
+    return {
+        "mode": mode,
+        "flipped": flipped,
+        "positive_work_share": share,
+        "ambiguous": ambiguous,
+        "column": name,
+    }
+
+
+def _normal_force(
+    columns: Mapping[str, np.ndarray],
+    meta: dict[str, Any],
+    options: ReadOptions,
+    warnings: list[str],
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The normal force's source: a column, metadata (the log's, else the profile's), the option."""
+    meta = dict(meta)
+    from_profile = False
+    if options.profile is not None:
+        for key, value in options.profile.meta.items():
+            if key not in meta:
+                meta[key] = value
+                from_profile = from_profile or key == "normal_load"
+    load = options.normal_load
+    if "normal_force" in columns:
+        if load is not None:
+            warnings.append(f"--normal-load {load:g} N ignored: the log has a normal_force column")
+        mean = float(np.mean(columns["normal_force"]))
+        return meta, {"source": "column", "value_N": mean}
+    if load is not None:
+        old = meta.get("normal_load")
+        if isinstance(old, float) and old != load:
+            warnings.append(f"--normal-load {load:g} N replaces the log's normal_load {old:g} N")
+        meta["normal_load"] = load
+        return meta, {"source": "option", "value_N": load}
+    if isinstance(meta.get("normal_load"), float):
+        found = {"source": "metadata", "value_N": meta["normal_load"]}
+        return meta, found | ({"from": "profile"} if from_profile else {})
+    return meta, {"source": "none", "value_N": None}

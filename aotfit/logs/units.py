@@ -88,3 +88,23 @@ def _dim_name(dims: str) -> str:
         if _same_dims(dims, known):
             return f"{label} {known}" if known else label
     return dims
+
+
+def _parse_quantity(text: str, expected: str, where: str) -> float:
+    """A quantity string such as ``"5 N"`` or ``"500mN"`` in SI (`expected` its dimensionality)."""
+    from aotfit.logs.names import _NUMBER_RE, _SI_UNITS
+
+    text = str(text).strip()
+    match = _NUMBER_RE.match(text)
+    unit = text[match.end() :].strip() if match else ""
+    if match is None or not unit:
+        raise LogFormatError(
+            f"{where}: expected a number with its unit, e.g. '5 {_SI_UNITS.get(expected, '')}', "
+            f"got {text!r}"
+        )
+    value = float(match.group(0))
+    scale, offset = _resolve_unit(unit, expected, where)
+    result = value * scale + offset
+    if not np.isfinite(result):
+        raise LogFormatError(f"{where}: expected a finite quantity, got {text!r}")
+    return float(result)

@@ -98,7 +98,10 @@ def test_reads_valid_log_into_si(tmp_path: Path) -> None:
         "stage": "-",
     }
     assert log.sha256 == hashlib.sha256(path.read_bytes()).hexdigest()
-    assert log.describe() == {
+    described = log.describe()
+    assert described.pop("warnings") == []
+    assert described.pop("provenance")["sign"]["flipped"] is False
+    assert described == {
         "path": str(path),
         "sha256": log.sha256,
         "kind": "tribometer",
@@ -181,13 +184,16 @@ def test_missing_required_column_lists_present_columns() -> None:
     assert "columns present: time, position, normal_force" in msg
 
 
-def test_missing_normal_force_without_normal_load() -> None:
+def test_no_normal_force_is_read_and_recorded() -> None:
+    """Issue 8: a log without a normal force is valid; its provenance says so."""
     text = VALID.replace("# normal_load [N]: 40\n", "").replace(",normal_force [N]", "")
     text = "\n".join(
         ",".join(c for c in line.split(",") if not c.startswith("39.9"))
         for line in text.split("\n")
     )
-    assert "'normal_force' or 'normal_load (metadata)'" in error_of(text)
+    log = parse_log_text(text)
+    assert log.normal is None
+    assert log.provenance["normal_force"] == {"source": "none", "value_N": None}
 
 
 def test_non_numeric_cell_names_line_and_column() -> None:
