@@ -83,8 +83,7 @@ def fit(
     out,
     as_json,
     terms_file,
-    unsigned_force,
-    drop_nan,
+    log_opts,
 ):
     """Fit MODEL to LOGS (jointly: shared parameters) and store it in the database."""
     from aotfit.identify import fit as run_fit
@@ -96,7 +95,7 @@ def fit(
 
         parse_target(db_path)  # a malformed --db fails before the fit, not after it
     model = parse_spec(spec) if not terms_file else None
-    read = read_inputs(logs, terms_file, unsigned_force, drop_nan)
+    read = read_inputs(logs, terms_file, log_opts)
     model = model or parse_spec(spec)
     result = run_fit(
         model, read, method=method, seed=seed, stages=stages, progress=_show_progress(as_json)

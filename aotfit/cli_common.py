@@ -2,22 +2,73 @@
 
 from __future__ import annotations
 
+import functools
+
 import click
 
 
 def log_options(f):
-    """Options shared by every command that reads logs."""
-    f = click.option(
+    """Options shared by every command that reads logs.
+
+    The command receives them as one keyword argument ``log_opts``, an
+    :class:`aotfit.logs.ReadOptions` (``--terms`` stays ``terms_file``); a bad
+    profile or option fails here, as one line and exit code 2.
+    """
+
+    @functools.wraps(f)
+    def wrapper(*args, **kwargs):
+        from aotfit.logs import ReadOptions
+
+        kwargs["log_opts"] = ReadOptions(
+            profile=kwargs.pop("profile"),
+            columns=kwargs.pop("columns"),
+            force_sign=kwargs.pop("force_sign"),
+            normal_load=kwargs.pop("normal_load"),
+            unsigned_force=kwargs.pop("unsigned_force"),
+            drop_nan=kwargs.pop("drop_nan"),
+        )
+        return f(*args, **kwargs)
+
+    g = wrapper
+    g = click.option(
         "--drop-nan",
         is_flag=True,
         help="Drop rows with missing values instead of refusing the log.",
-    )(f)
-    f = click.option(
+    )(g)
+    g = click.option(
         "--unsigned-force",
         is_flag=True,
         help="The force column holds magnitudes: take its sign from the velocity.",
-    )(f)
-    f = click.option(
+    )(g)
+    g = click.option(
+        "--normal-load",
+        metavar="VALUE",
+        help="A known constant normal force with its unit, e.g. '5 N', for logs without a "
+        "normal_force column (it replaces the log's normal_load metadata).",
+    )(g)
+    g = click.option(
+        "--force-sign",
+        type=click.Choice(["auto", "as-is", "flip"]),
+        default=None,
+        help="Sign of the friction force: 'auto' flips logs whose friction does positive work "
+        "on the specimen over most of the sliding power (see docs/log-format.md). "
+        "[default: the profile's, else auto]",
+    )(g)
+    g = click.option(
+        "--column",
+        "columns",
+        multiple=True,
+        metavar="CANONICAL=HEADER",
+        help="Place a header cell on a canonical column, e.g. --column friction_force='Fx (N)'; "
+        "repeatable, wins over the profile.",
+    )(g)
+    g = click.option(
+        "--profile",
+        type=click.Path(dir_okay=False),
+        help="Rig profile (TOML: kind, sign, [columns], [units], [meta]) mapping a vendor "
+        "export onto the log format; see datasets/profiles/README.md.",
+    )(g)
+    g = click.option(
         "--terms",
         "terms_file",
         type=click.Path(dir_okay=False),
@@ -25,18 +76,26 @@ def log_options(f):
             "Python file defining extra friction terms (see docs/models.md); "
             "diagnose considers them."
         ),
-    )(f)
-    return f
+    )(g)
+    return g
 
 
-def read_inputs(paths, terms_file, unsigned_force, drop_nan):
-    """Register user terms, then read the logs (the order matters for specs naming them)."""
+def read_inputs(paths, terms_file, log_opts):
+    """Register user terms, then read the logs (the order matters for specs naming them).
+
+    `log_opts` is the :class:`aotfit.logs.ReadOptions` that :func:`log_options` built.
+    """
     from aotfit.logs import read_logs
     from aotfit.models import load_user_terms
 
     if terms_file:
         load_user_terms(terms_file)
-    return read_logs(list(paths), unsigned_force=unsigned_force, drop_nan=drop_nan)
+    return read_logs(list(paths), log_opts)
+
+
+def log_warnings(logs):
+    """``path: sentence`` for every warning the reader recorded on the logs."""
+    return [f"{lg.path}: {w}" for lg in logs for w in lg.warnings]
 
 
 def log_descriptions(logs):

@@ -113,13 +113,13 @@ def _command_line(logs, spec: str, extra: str = "") -> str:
 )
 @_input_errors
 def compare(
-    logs, specs, terms_file, stages, seed, unsigned_force, drop_nan, as_json, report_path, png_dir
+    logs, specs, terms_file, stages, seed, log_opts, as_json, report_path, png_dir
 ):
     """Fit every --model on the same LOGs and print one comparison table."""
     from aotfit import diagnose as dg
     from aotfit.report import format_comparison
 
-    data = read_inputs(logs, terms_file, unsigned_force, drop_nan)
+    data = read_inputs(logs, terms_file, log_opts)
     result = dg.compare(list(specs), data, stages=stages, seed=seed, progress=_progress(as_json))
     click.echo(_dump(result.to_dict()) if as_json else format_comparison(result))
     _outputs(result, report_path, png_dir, as_json)
@@ -144,8 +144,7 @@ def diagnose(
     terms_file,
     stages,
     seed,
-    unsigned_force,
-    drop_nan,
+    log_opts,
     as_json,
     report_path,
     png_dir,
@@ -156,7 +155,7 @@ def diagnose(
 
     if db_path and not apply:
         raise click.UsageError("--db stores the refit of --apply: give --apply too")
-    data = read_inputs(logs, terms_file, unsigned_force, drop_nan)
+    data = read_inputs(logs, terms_file, log_opts)
     result = dg.diagnose(
         spec, data, stages=stages, seed=seed, apply=apply, progress=_progress(as_json)
     )
@@ -194,8 +193,7 @@ def explain(
     terms_file,
     stages,
     seed,
-    unsigned_force,
-    drop_nan,
+    log_opts,
     as_json,
     report_path,
     png_dir,
@@ -204,7 +202,7 @@ def explain(
     from aotfit import diagnose as dg
     from aotfit.report import format_step
 
-    data = read_inputs(logs, terms_file, unsigned_force, drop_nan)
+    data = read_inputs(logs, terms_file, log_opts)
     on_step = None if as_json else (lambda s: click.echo(format_step(s)))
     result = dg.explain(
         spec,
