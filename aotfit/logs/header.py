@@ -168,11 +168,10 @@ def _read_header(
                 f"{_dim_name(expected)} in brackets or parentheses, e.g. '{name} "
                 f"[{_SI_UNITS[expected]}]', got no unit"
             )
-        scale, offset = (
-            (1.0, 0.0)
-            if pending
-            else _resolve_unit(unit, expected, f"{path}:{line_no}: column '{name}'")
-        )
+        if pending or (expected is None and isinstance(_unit_info(unit), str)):
+            scale, offset = 1.0, 0.0  # a column aotfit does not use, in a unit pint lacks: as is
+        else:
+            scale, offset = _resolve_unit(unit, expected, f"{path}:{line_no}: column '{name}'")
         fields.append(_Field(name, cell, unit, scale, offset, pending, name in CANONICAL_COLUMNS))
     return fields, delimiter
 

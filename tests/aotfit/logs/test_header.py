@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from aotfit import synth
 from aotfit.errors import LogFormatError
-from aotfit.logs import parse_log_text
+from aotfit.logs import format_log, parse_log_text
 from aotfit.logs.header import _split_cell
 from aotfit.logs.names import _canonical_name
 from aotfit.logs.units import _resolve_unit
@@ -137,3 +138,30 @@ def test_brackets_and_parentheses_convert_alike(unit: str) -> None:
     a = _split_cell(f"x [{unit}]", "h")[1]
     b = _split_cell(f"x({unit})", "h")[1]
     assert _resolve_unit(a, expected, "h") == _resolve_unit(b, expected, "h")
+
+
+def test_unused_column_in_an_unknown_unit_is_kept_as_written() -> None:
+    log = _log("Time (s),Position (um),Normal (N),Friction (N),Channel 3 (raw)", _extra(ROWS))
+    assert log.units["channel_3"] == "raw"
+    assert log.columns["channel_3"][0] == 7.0
+
+
+def _extra(rows: str) -> str:
+    return "".join(f"{row},7\n" for row in rows.strip().split("\n"))
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 1000), style=st.sampled_from([" ({})", "({})"]))
+def test_a_log_with_parenthesised_units_reads_as_with_brackets(seed: int, style: str) -> None:
+    log = synth.shaker("coulomb", {"mu_c": 0.3}, duration=0.2, seed=seed)
+    text = format_log(log)
+    lines = text.split("\n")
+    index = next(i for i, line in enumerate(lines) if line and not line.startswith("#"))
+    cells = []
+    for cell in lines[index].split(","):
+        name, _, unit = cell.partition(" [")
+        cells.append(name + style.format(unit.rstrip("]")))
+    lines[index] = ",".join(cells)
+    brackets, parentheses = parse_log_text(text), parse_log_text("\n".join(lines))
+    for name, values in brackets.columns.items():
+        np.testing.assert_array_equal(parentheses.columns[name], values)
