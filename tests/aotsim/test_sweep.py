@@ -77,6 +77,15 @@ def test_two_worker_local_cluster_gives_exactly_the_serial_results(case):
     assert all(a["delta_wob_N"] != b["delta_wob_N"] for a, b in zip(obm, wbm))
 
 
+def test_thread_pool_gives_exactly_the_serial_results(case):
+    varies = [parse_vary("oscillator.force_amplitude=10kN:30kN:3")]
+    sets = {"G105/OBM/shale": STRIBECK, "G105/WBM/shale": STRIBECK}
+    serial = sweep(case, varies, sets, workers=0)
+    threads = sweep(case, varies, sets, workers=2, scheduler="threads")
+    assert len(threads.rows) == 6
+    assert _strip(serial.rows) == _strip(threads.rows)  # bit for bit, in any finishing order
+
+
 def test_results_stream_to_csv_and_resume_skips_finished_points(case, tmp_path):
     out = tmp_path / "sweep.csv"
     varies = [parse_vary("oscillator.force_amplitude=10kN:30kN:3")]
