@@ -4,10 +4,9 @@ A sweep is a grid of case overrides (``--vary KEY=START:STOP:N``, several
 ``--vary`` make the Cartesian product) run for one or more friction parameter
 sets. Points run on a Dask ``LocalCluster`` of worker *processes* (default) or
 on a cluster given by its scheduler address; ``scheduler="threads"`` runs them
-on a pool of ``workers`` threads in this process (the solver's kernel releases
-the GIL: about 2 % of a JHW-X run holds it, so threads scale like processes
-without a cluster to start or kernels to load per worker); ``workers=0`` runs
-them serially in this process. Every finished point is appended to the CSV file at once (a
+on a pool of ``workers`` threads in this process; ``workers=0`` runs them
+serially in this process (where runs go: :mod:`aotsim.runner`, whose names
+this module re-exports). Every finished point is appended to the CSV file at once (a
 crash loses only the points that were running) and ``resume=True`` skips the
 points already in the file. The solver is deterministic, so a point gives the
 same numbers wherever it runs.
@@ -19,25 +18,28 @@ import csv
 import itertools
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from aotsim.errors import CaseError
+from aotsim.runner import RESULT_FIELDS, Task, execute, run_point, run_task
 
-RESULT_FIELDS = (
-    "delta_wob_N",
-    "vibration_length_m",
-    "hookload_pre_N",
-    "hookload_avg_N",
-    "friction_pre_N",
-    "friction_avg_N",
-    "wob_N",
-    "wall_speed_m_s",
-    "elapsed_s",
-)
+__all__ = [
+    "RESULT_FIELDS",
+    "Task",
+    "Vary",
+    "SweepResult",
+    "execute",
+    "grid",
+    "parse_vary",
+    "plot_sweep",
+    "run_point",
+    "run_task",
+    "sweep",
+]
 
 
 @dataclass(frozen=True)
@@ -108,170 +110,6 @@ def grid(varies: Sequence[Vary]) -> list[dict[str, float]]:
     if len(set(keys)) != len(keys):
         raise CaseError("a key is varied twice", key=",".join(keys))
     return [dict(zip(keys, combo)) for combo in itertools.product(*(v.values for v in varies))]
-
-
-def run_point(
-    case: Any,
-    overrides: Mapping[str, float],
-    pset: Mapping[str, Any] | None,
-    fluid: str | None = None,
-    options: Mapping[str, Any] | None = None,
-) -> dict:
-    """Run one point: the case with ``overrides`` (and ``[fluids.FLUID]``), one parameter set."""
-    from aotsim.solver import run
-
-    c = case.for_fluid(fluid) if fluid else case
-    if overrides:
-        c = c.replace(dict(overrides))
-    res = run(c, pset, **dict(options or {}))
-    d = res.to_dict()
-    return {k: _float(d.get(k)) for k in RESULT_FIELDS}
-
-
-def _float(x: Any) -> float | None:
-    return None if x is None else float(x)
-
-
-def run_task(case: Any, t: Task, options: Mapping[str, Any] | None = None) -> dict:
-    """:func:`run_point` for a task; a tolerant task turns a failure into a result."""
-    if not t.tolerant:
-        return run_point(case, t.overrides, t.pset, t.fluid, options)
-    try:
-        return run_point(case, t.overrides, t.pset, t.fluid, options)
-    except ValueError as exc:  # CaseError, UnstableStepError, SimulationError
-        return {k: None for k in RESULT_FIELDS} | {"error": " ".join(str(exc).split())}
-
-
-@dataclass(frozen=True)
-class Task:
-    """A unit of work: a point of the grid for one parameter set (or wall friction law).
-
-    ``tolerant``: a point whose case cannot run (a bad override, an unstable
-    step, a blow-up) gives ``{"delta_wob_N": None, "error": message}`` instead
-    of failing the whole batch (the model-form band's cases).
-    """
-
-    index: int
-    label: str
-    overrides: Mapping[str, Any]
-    fluid: str | None = None
-    pset: Any = field(default=None, compare=False)
-    tolerant: bool = False
-
-    def key(self) -> tuple:
-        return (self.label, *(f"{self.overrides[k]!r}" for k in sorted(self.overrides)))
-
-
-def execute(
-    case: Any,
-    tasks: Sequence[Task],
-    *,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    options: Mapping[str, Any] | None = None,
-    on_result: Callable[[Task, dict], None] | None = None,
-    progress: bool = False,
-) -> dict[int, dict]:
-    """Run ``tasks``; serially when ``workers == 0``, else on Dask distributed.
-
-    Parameters
-    ----------
-    workers : number of worker processes of a local cluster, or of threads (default: the
-        CPU count).
-    scheduler : address of a running Dask scheduler (``tcp://host:8786``), wins over
-        ``workers``; or ``"threads"``: ``workers`` threads in this process.
-    on_result : called with (task, result) as each result arrives (in completion order).
-    """
-    results: dict[int, dict] = {}
-    bar = _bar(len(tasks), progress)
-    if workers == 0 and scheduler is None:
-        for t in tasks:
-            r = run_task(case, t, options)
-            results[t.index] = r
-            if on_result:
-                on_result(t, r)
-            bar.update(1)
-        bar.close()
-        return results
-    if scheduler == "threads":
-        import os
-        from concurrent.futures import ThreadPoolExecutor, as_completed as done
-
-        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-            tfuts = {pool.submit(run_task, case, t, options): t for t in tasks}
-            try:
-                for fut in done(tfuts):
-                    t = tfuts[fut]
-                    r = fut.result()
-                    results[t.index] = r
-                    if on_result:
-                        on_result(t, r)
-                    bar.update(1)
-            finally:
-                bar.close()
-                for fut in tfuts:
-                    fut.cancel()
-        return results
-    import logging
-
-    from dask.distributed import Client, LocalCluster, as_completed
-
-    logging.getLogger("distributed").setLevel(logging.ERROR)
-    cluster = None
-    if scheduler is None:
-        import os
-
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-    client = Client(scheduler or cluster)
-    try:
-        case_f = client.scatter(case, broadcast=True)
-        futs = {
-            client.submit(
-                run_task,
-                case_f,
-                t,
-                dict(options or {}),
-                key=f"point-{t.index}-{time.time_ns()}",
-                pure=False,
-            ): t
-            for t in tasks
-        }
-        for fut in as_completed(futs):
-            t = futs[fut]
-            r = fut.result()
-            results[t.index] = r
-            if on_result:
-                on_result(t, r)
-            bar.update(1)
-    finally:
-        bar.close()
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    return results
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _bar(total: int, show: bool):
-    if not show:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="sweep", unit="run")
 
 
 class CsvSink:

@@ -56,7 +56,7 @@ def pset(combo: str) -> dict:
 def gil_share(case, pset_: dict, combo: str) -> float:
     """Share of one run's CPU time spent outside the kernel (holding the GIL)."""
     import aotsim.solver.frontend as fe
-    from aotsim.sweep import Task, run_task
+    from aotsim.runner import Task, run_task
 
     task = Task(0, combo, {}, combo.split("/")[1], pset_)
     kernel, inside = fe._kernel, [0.0]

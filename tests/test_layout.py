@@ -170,7 +170,7 @@ def test_graph_sees_the_known_edges():
     g = import_graph()
     assert "aotsim.wob" in g["aotsim.solver.frontend"]
     assert "aotsim.solver.kernels" in g["aotsim.solver.numpy_twin"]
-    assert "aotsim.solver" in g["aotsim.sweep"]  # a lazy import inside a function counts
+    assert "aotsim.solver" in g["aotsim.runner"]  # a lazy import inside a function counts
     # TYPE_CHECKING-only imports do not
     assert "aotsim.friction" not in g["aotsim.solver.kernels"]
 
