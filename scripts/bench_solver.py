@@ -104,9 +104,10 @@ def _exp_log_sweeps(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta,
 class KernelTimer:
     """Steps one problem with the kernel (or the twin); ``run(steps)`` -> ns/node-update."""
 
-    def __init__(self, pb, backend: str = "numba", warmup: int = 0):
+    def __init__(self, pb, backend: str = "numba", warmup: int = 0, fast_dyn: bool = True):
         self.pb = pb
         self.consts, self.sc, self.ic, self.st = _arrays(pb)
+        self.ic[2] = int(fast_dyn and pb.fast)  # the fast Dahl/LuGre sweep
         self.fn = _kernel if backend == "numba" else _numpy_steps
         self.pos = 0
         self._step(2)  # compile / load
@@ -195,6 +196,14 @@ class StencilTimer:
         return (time.thread_time() - t) / (steps * self.n) * 1e9
 
 
+#: dynamic rows also timed through the reference sweep (``ic[2] = 0``), for the before/after
+BEFORE_DYNAMIC = (
+    "Stribeck(delta 1.4) + Dahl alpha = 0.95",
+    "Stribeck(delta 1) + Dahl alpha = 1",
+    "Stribeck(delta 1.4) + LuGre",
+)
+
+
 def kernel_rows(case, quick: bool) -> list[tuple[str, str, WallFriction, bool]]:
     """(group, label, wall friction, averaging window on) of every timed row."""
     rows = [
@@ -279,12 +288,19 @@ def cmd_kernel(a) -> None:
     timers: dict[str, object] = {}
     meta: dict[str, tuple[str, str]] = {}
     n = None
+    only = set(a.only.split(",")) if a.only else None
+    rows = [r for r in rows if only is None or r[0] in only]
     for group, label, wf, win in rows:
         pb = problem_from_case(case, wf)
         pb = replace(pb, window=(0, 10**12) if win else (0, 0))
         n = pb.chain.n
         timers[label] = KernelTimer(pb, warmup=a.warmup)
         meta[label] = (group, "")
+        if group == "dynamic" and label in BEFORE_DYNAMIC:
+            # the same law through the reference sweep (libm exp/pow, branches): before
+            before = f"before: {label}, reference sweep"
+            timers[before] = KernelTimer(pb, warmup=a.warmup, fast_dyn=False)
+            meta[before] = ("dynamic", "")
     pb14 = replace(problem_from_case(case, stribeck(1.4)), window=(0, 0))
     timers["before: delta = 1.4 by exp(delta*log)"] = ExpLogTimer(pb14, warmup=a.warmup)
     meta["before: delta = 1.4 by exp(delta*log)"] = ("stribeck", "")
@@ -314,7 +330,7 @@ def cmd_kernel(a) -> None:
                 continue
             r = ratios[k]
             print(f"  {k:56s}{best[k]:15.3f}{best[k] / fl:8.2f}{min(r):10.2f} – {max(r):5.2f}")
-    if not a.quick:
+    if not a.quick and only is None:
         twin = KernelTimer(pb14, "numpy")
         ns_np = min(twin.run(a.numpy_steps) for _ in range(2))
         print(
@@ -327,7 +343,12 @@ def cmd_kernel(a) -> None:
         if meta.get(k, ("",))[0] in ("stribeck", "bundled") and not k.startswith("before")
     ]
     w = [best[k] / fl for k in names if meta.get(k, ("",))[0] == "window"]
-    dy = [best[k] / fl for k in names if meta.get(k, ("",))[0] == "dynamic"]
+    dy = [
+        best[k] / fl
+        for k in names
+        if meta.get(k, ("",))[0] == "dynamic" and not k.startswith("before")
+    ]
+    b, w, dy = b or [np.nan], w or [np.nan], dy or [np.nan]
     print(
         f"targets: stribeck any delta <= 4x: worst {max(b):.2f}x "
         f"({'met' if max(b) <= 4 else 'NOT met'}); averaging on <= 5x: worst {max(w):.2f}x "
@@ -346,6 +367,9 @@ def main(argv: list[str] | None = None) -> None:
     k.add_argument("--repeats", type=int, default=7)
     k.add_argument("--numpy-steps", type=int, default=200)
     k.add_argument("--quick", action="store_true", help="fewer rows (3 bundled fits)")
+    k.add_argument(
+        "--only", help="comma list of row groups: coulomb,stribeck,bundled,window,dynamic"
+    )
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0].startswith("-"):
         argv = ["kernel", *argv]

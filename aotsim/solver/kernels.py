@@ -15,22 +15,24 @@ exp), ``_sweep_stribeck_table`` (any other δ: the table of cubics of
 and L_static = μ(0)·N·ℓ
 (``bn`` = b·N·ℓ below). The friction applied is
 recorded as ``(v* − v)/b``, so the mean friction and ΔWOB use the forces the
-scheme actually applied. Dahl/LuGre nodes (:func:`_sweep_dynamic`) carry one
-state per node, advanced by :func:`aotfit.models.dynamic.dahl_step` /
-``lugre_step`` (exact over the step's slip Δt·v⁺).
+scheme actually applied. Dahl/LuGre nodes carry one state per node, advanced
+exactly over the step's slip Δt·v⁺ (:mod:`aotsim.solver.dynamic_sweeps`: the
+vectorised fast forms, or aotfit's ``dahl_step`` / ``lugre_step`` with
+``fast=False``).
 
 :func:`_kernel` advances a run by a number of steps (single thread,
 ``error_model="numpy"``, branch-light node loops that LLVM vectorises for the
-static laws). Its numpy twin is :func:`aotsim.solver.numpy_twin._numpy_steps`
-(same arguments, same scheme); ``tests/aotsim/test_solver.py`` checks they
-agree to 1e-9 for every friction model. The arguments are packed from a
-:class:`~aotsim.solver.problem.Problem` by :func:`aotsim.solver.state._arrays`.
+static laws and, on the fast path, the dynamic ones). Its numpy twin is
+:func:`aotsim.solver.numpy_twin._numpy_steps` (same arguments, same scheme);
+``tests/aotsim/test_solver.py`` checks they agree to 1e-9 for every friction
+model. The arguments are packed from a :class:`~aotsim.solver.problem.Problem`
+by :func:`aotsim.solver.state._arrays`.
 
-numba's on-disk cache (``cache=True``) is keyed on this file: after editing
-the inlined helpers in ``aotfit/models/fast.py``, touch this file (or clear
-``aotsim/solver/__pycache__``), else the kernel runs the old helpers. The
-constants the kernels read as globals (``V_BLOWUP``, ``LEVEL_*``) live here
-for the same reason.
+numba's on-disk cache (``cache=True``) is keyed on each function's own file:
+after editing the helpers inlined from other files (``aotfit/models/fast.py``,
+``levels.py``, ``dynamic_fast.py``, ``dynamic_sweeps.py``), touch this file (or
+clear ``aotsim/solver/__pycache__``), else the kernel runs the old helpers. The
+level codes (``LEVEL_*``, :mod:`aotsim.solver.levels`) are fixed integers.
 """
 
 from __future__ import annotations
@@ -40,13 +42,22 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
-from numba.core.compiler import Compiler
 
-from aotfit.models.dynamic import dahl_step, lugre_force, lugre_step
 from aotfit.models.fast import stribeck1_mu_fast
 from aotfit.models.static import stribeck_kernel
-from aotsim.solver.tool_balance import _tool_balance
+from aotsim.solver.dynamic_sweeps import _sweep_dynamic, _sweep_dynamic_fast
+from aotsim.solver.levels import (
+    JIT,
+    JIT_HOT,
+    JIT_NOALIAS,
+    LEVEL_COULOMB,
+    LEVEL_STRIBECK,
+    LEVEL_STRIBECK1_FAST,
+    LEVEL_STRIBECK_TABLE,
+    _level_mu,
+)
 from aotsim.solver.stribeck_table import stribeck_table, table_header, table_mu
+from aotsim.solver.tool_balance import _tool_balance
 
 if TYPE_CHECKING:
     from aotsim.friction import WallFriction
@@ -59,9 +70,8 @@ __all__ = [
     "LEVEL_STRIBECK1_FAST",
     "LEVEL_STRIBECK_TABLE",
     "LEVEL_STRIBECK",
+    "_level_mu",
 ]
-
-JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 #: a node speed above this [m/s] is reported as a blow-up (steel yields near 30 m/s)
 V_BLOWUP = 1.0e3
@@ -79,24 +89,6 @@ V_BLOWUP = 1.0e3
 #   rec    recorded rows, one column per name of aotsim.wob.RECORD_FIELDS (in order)
 # Static sweeps start at node 1 (a constant lower bound lets LLVM drop numba's
 # negative-index wrap-around and vectorise); node 0 is the hook.
-LEVEL_COULOMB, LEVEL_STRIBECK1_FAST, LEVEL_STRIBECK_TABLE, LEVEL_STRIBECK = range(4)
-JIT_HOT = dict(JIT, fastmath={"contract"})
-
-
-class _NoAliasCompiler(Compiler):
-    """numba's pipeline with every array argument's data pointer marked ``noalias``."""
-
-    def define_pipelines(self):
-        self.state.flags.noalias = True
-        return super().define_pipelines()
-
-
-#: for node loops that gather from a table (the Stribeck table): without ``noalias``
-#: LLVM cannot rule out that the loop's stores change the table, finds no runtime
-#: check for a gather, and leaves the loop scalar (4.5 ns/node-update instead of
-#: 1.3). The promise holds: the kernel's arrays are distinct (state._arrays).
-JIT_NOALIAS = dict(JIT_HOT, pipeline_class=_NoAliasCompiler)
-
 _NO_TABLE = np.zeros(12)
 
 
@@ -226,65 +218,6 @@ def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta,
 
 
 @njit(**JIT_HOT)
-def _level_mu(level, speed, mu_c, mu_s, v_s, delta, tab):
-    if level == LEVEL_COULOMB:
-        return mu_c
-    if level == LEVEL_STRIBECK1_FAST:
-        return stribeck1_mu_fast(speed, mu_c, mu_s, v_s)
-    if level == LEVEL_STRIBECK_TABLE:
-        base, nt, sh, mask = table_header(tab)
-        return table_mu(speed, tab, base, nt, sh, mask)
-    return stribeck_kernel(speed, mu_c, mu_s, v_s, delta)
-
-
-@njit(**JIT_HOT)
-def _sweep_dynamic(
-    i0,
-    M,
-    U,
-    Un,
-    v,
-    fs,
-    dv,
-    k,
-    a,
-    b,
-    g,
-    nl,
-    s0n,
-    s1n,
-    dt,
-    level,
-    mu_c,
-    mu_s,
-    v_s,
-    delta,
-    alpha,
-    dyn,
-    tab,
-):
-    """Nodes i0..M with Dahl (dyn 1) or LuGre (dyn 2) friction, one state per node."""
-    for i in range(i0, M + 1):
-        uc = U[i + 1]
-        km = k[i - 1] if i > 0 else 0.0
-        force = k[i] * (U[i + 2] - uc) - km * (uc - U[i]) + g[i]
-        vo = v[i]
-        lev = _level_mu(level, abs(vo), mu_c, mu_s, v_s, delta, tab) * nl[i]
-        if dyn == 1:
-            f = fs[i]
-        else:
-            f = lugre_force(fs[i], vo, lev, s0n[i], s1n[i])
-        vn = a[i] * vo + b[i] * (force - f)
-        if dyn == 1:
-            fs[i] = dahl_step(fs[i], lev, dt * vn, s0n[i], alpha)
-        else:
-            fs[i] = lugre_step(fs[i], lev, dt * vn, s0n[i])
-        dv[i] = b[i] * f
-        v[i] = vn
-        Un[i + 1] = uc + dt * vn
-
-
-@njit(**JIT_HOT)
 def _dot(x, y):
     """Σ x·y with 8 partial sums: a single running sum is one FMA latency (4 cycles)
     per node; strict IEEE order forbids LLVM to split it, so it is split here
@@ -339,8 +272,8 @@ def _kernel(
     pressure pair −1, +1), c_tool (dashpot across the spring [N·s/m], explicit
     with the half-step velocities), m_up, m_dn (tool mass on each face [kg],
     for the balance check), chk_up, chk_dn (the reading the check assumes).
-    ``ic``: level, dyn, unused, hook_mode, tool, M, rec_every, win_start,
-    win_end, check_every.
+    ``ic``: level, dyn, fast_dyn (1: the fast Dahl/LuGre sweep), hook_mode, tool, M,
+    rec_every, win_start, win_end, check_every.
     ``acc``: [steps averaged, Σ hook load, Σ WOB, largest misfit of the tool's
     continuity conditions (:func:`_tool_balance`)].
     ``status``: [code (0 ok, 1 non-finite, 2 blow-up), step, node].
@@ -351,7 +284,7 @@ def _kernel(
     f0, omega, hook_load, c_hook, mu_rop, mu0 = sc[11], sc[12], sc[13], sc[14], sc[15], sc[16]
     fe_up, fe_dn, c_tool = sc[17], sc[18], sc[19]
     m_up, m_dn, chk_up, chk_dn = sc[20], sc[21], sc[22], sc[23]
-    level, dyn, hook_mode, tool, M = ic[0], ic[1], ic[3], ic[4], ic[5]
+    level, dyn, fast_dyn, hook_mode, tool, M = ic[0], ic[1], ic[2], ic[3], ic[4], ic[5]
     rec_every, win_start, win_end, check_every = ic[6], ic[7], ic[8], ic[9]
     U = Ua
     Un = Ub
@@ -412,32 +345,16 @@ def _kernel(
                 _sweep_stribeck(
                     M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, fused, win
                 )
+        elif fast_dyn:
+            _sweep_dynamic_fast(
+                0 if hook_mode == 1 else 1, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt,
+                level, mu_c, mu_s, v_s, delta, alpha, dyn, tab,
+            )  # fmt: skip
         else:
             _sweep_dynamic(
-                0 if hook_mode == 1 else 1,
-                M,
-                U,
-                Un,
-                v,
-                fs,
-                dv,
-                k,
-                a,
-                b,
-                g,
-                nl,
-                s0n,
-                s1n,
-                dt,
-                level,
-                mu_c,
-                mu_s,
-                v_s,
-                delta,
-                alpha,
-                dyn,
-                tab,
-            )
+                0 if hook_mode == 1 else 1, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt,
+                level, mu_c, mu_s, v_s, delta, alpha, dyn, tab,
+            )  # fmt: skip
         if hook_mode == 0:
             Un[1] = u_hook0 + v_rop * (t + dt)
             v[0] = v_rop

@@ -19,6 +19,12 @@ from aotfit.models.fast import (
     stribeck1_mu_fast_np,
 )
 from aotfit.models.static import coulomb_ref, stribeck_ref
+from aotsim.solver.dynamic_fast import (
+    dahl1_step_fast_np,
+    dahl_step_fast_np,
+    lugre_force_fast_np,
+    lugre_step_fast_np,
+)
 from aotsim.solver.kernels import (
     LEVEL_COULOMB,
     LEVEL_STRIBECK1_FAST,
@@ -84,14 +90,17 @@ def _numpy_steps(
     ``stribeck_ref``) or, on the fast path, from the numpy twins of the
     vectorisable Stribeck forms (δ = 1: :func:`aotfit.models.fast.stribeck1_mu_fast_np`;
     other δ: :func:`aotsim.solver.stribeck_table.table_mu_np`, the same table);
-    Dahl/LuGre states from the element-wise forms in :mod:`aotfit.models.fast`.
+    Dahl/LuGre states from the numpy twins of the fast forms
+    (:mod:`aotsim.solver.dynamic_fast`) when the kernel runs them (``ic[2]``,
+    ``fast=True``), else from the element-wise reference forms in
+    :mod:`aotfit.models.fast`.
     """
     dt = sc[0]
     mu_c, mu_s, v_s, delta, alpha = sc[1], sc[2], sc[3], sc[4], sc[5]
     v_rop, u_hook0, wob0, k_rock, u_bit0 = sc[6], sc[7], sc[8], sc[9], sc[10]
     f0, omega, hook_load, c_hook, mu_rop, mu0 = sc[11], sc[12], sc[13], sc[14], sc[15], sc[16]
     fe_up, fe_dn, c_tool, m_up, m_dn, chk_up, chk_dn = sc[17:24]
-    level, dyn, _, hook_mode, tool, M = (int(x) for x in ic[:6])
+    level, dyn, fast_dyn, hook_mode, tool, M = (int(x) for x in ic[:6])
     rec_every, win_start, win_end, check_every = (int(x) for x in ic[6:10])
     i0 = 0 if hook_mode == 1 else 1
     sl = slice(i0, M + 1)
@@ -125,6 +134,22 @@ def _numpy_steps(
             vn = np.copysign(slip, vt)
             vn = np.where(avt > mu0 * bn[sl], vn, 0.0)
             dv[sl] = vt - vn
+        elif fast_dyn:
+            # the fast forms of aotsim.solver.dynamic_fast, as the kernel's fast sweep
+            lev = mu * nl[sl]
+            with np.errstate(divide="ignore"):
+                il = 1.0 / lev
+            z = fs[sl].copy()
+            f = z if dyn == 1 else lugre_force_fast_np(z, vo, lev, il, s0n[sl], s1n[sl])
+            vn = a[sl] * vo + b[sl] * (force - f)
+            dx = dt * vn
+            if dyn == 2:
+                fs[sl] = lugre_step_fast_np(z, lev, il, dx, s0n[sl])
+            elif alpha == 1.0:
+                fs[sl] = dahl1_step_fast_np(z, lev, il, dx, s0n[sl])
+            else:
+                fs[sl] = dahl_step_fast_np(z, lev, il, dx, s0n[sl], alpha)
+            dv[sl] = b[sl] * f
         else:
             lev = mu * nl[sl]
             f = fs[sl].copy() if dyn == 1 else lugre_force_np(fs[sl], vo, lev, s0n[sl], s1n[sl])

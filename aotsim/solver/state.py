@@ -104,7 +104,7 @@ def _arrays(pb: Problem) -> tuple[tuple, np.ndarray, np.ndarray, _State]:
         [
             _level_code(wf, pb.fast),
             wf.dynamics_id,
-            0,
+            1 if pb.fast else 0,  # the fast Dahl/LuGre sweep (aotsim.solver.dynamic_sweeps)
             hook_mode,
             ch.tool,
             n - 1,

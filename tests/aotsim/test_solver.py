@@ -408,6 +408,13 @@ MODELS = {
     "lugre": WallFriction(
         model="stribeck+lugre", mu_c=0.2, mu_s=0.3, v_s=5e-3, sigma0_per_n=2e4, sigma1_per_n=0.05
     ),
+    # the fast Dahl sweep's α ≠ 1 form on both sides of 1, with a table level (δ ≠ 1)
+    "dahl_a0941": WallFriction(
+        model="coulomb+dahl", mu_c=0.22, mu_s=0.22, alpha=0.941, sigma0_per_n=2e4
+    ),
+    "stribeck_d14+dahl_a05": WallFriction(
+        model="stribeck+dahl", mu_c=0.2, mu_s=0.3, v_s=5e-3, delta=1.4, alpha=0.5, sigma0_per_n=2e4
+    ),
 }
 
 

@@ -1,0 +1,83 @@
+"""The solver's fast Dahl/LuGre forms against the aotfit reference kernels (issue 10)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aotfit.models.dynamic import dahl_step, lugre_force, lugre_step
+from aotfit.models.fast import fast_log
+from aotsim.solver.dynamic_fast import (
+    dahl1_step_fast,
+    dahl1_step_fast_np,
+    dahl_step_fast,
+    dahl_step_fast_np,
+    fast_log_v,
+    fast_log_v_np,
+    lugre_force_fast,
+    lugre_force_fast_np,
+    lugre_step_fast,
+    lugre_step_fast_np,
+)
+
+
+def test_fast_log_v_is_fast_log_over_the_whole_range():
+    x = np.concatenate([[0.0, -1.0, 1e-320, 1e-300], np.logspace(-300, 300, 6001)])
+    v = np.array([fast_log_v(a) for a in x])
+    assert np.array_equal(v, np.array([fast_log(a) for a in x]))
+    assert np.array_equal(fast_log_v_np(x), v)
+    pos = x[x >= 1e-300]
+    assert np.max(np.abs(v[x >= 1e-300] - np.log(pos))) < 1e-9
+    assert v[0] == v[1] == v[2] == v[3]  # clamped to 1e-300
+
+
+def _inputs(rng, n=4000):
+    level = rng.uniform(0.05, 2.0, n)
+    force = level * rng.uniform(-1.5, 1.5, n)
+    dx = rng.choice([-1.0, 1.0], n) * 10.0 ** rng.uniform(-12, -2, n)
+    sigma0 = 10.0 ** rng.uniform(2, 6, n)
+    return force, level, dx, sigma0
+
+
+@pytest.mark.parametrize("alpha", [0.5, 0.8, 0.941, 1.0, 1.5, 2.0, 3.0])
+def test_fast_dahl_matches_the_reference(rng, alpha):
+    force, level, dx, sigma0 = _inputs(rng)
+    # edge cases: no slip, no level, the force at the level (u = 0), a long slip
+    force[:4] = [0.3, 0.3, 1.0, -0.5]
+    level[:4] = [1.0, 0.0, 1.0, 1.0]
+    dx[:4] = [0.0, 1e-4, 1e-4, 1.0]
+    ref = np.array([dahl_step(*a, alpha) for a in zip(force, level, dx, sigma0)])
+    with np.errstate(divide="ignore"):
+        il = 1.0 / level
+    if alpha == 1.0:
+        fast = np.array([dahl1_step_fast(*a) for a in zip(force, level, il, dx, sigma0)])
+        twin = dahl1_step_fast_np(force, level, il, dx, sigma0)
+    else:
+        fast = np.array([dahl_step_fast(*a, alpha) for a in zip(force, level, il, dx, sigma0)])
+        twin = dahl_step_fast_np(force, level, il, dx, sigma0, alpha)
+    scale = np.maximum(level, np.abs(force))
+    # the fast exp's truncation (< 1e-8 relative), raised to the power 1/(1 − α)
+    assert np.max(np.abs(fast - ref) / scale) < 5e-8
+    assert np.max(np.abs(twin - fast) / scale) < 1e-14
+    assert fast[0] == 0.3 and fast[1] == 0.3 and fast[2] == 1.0
+
+
+def test_fast_lugre_matches_the_reference(rng):
+    force, level, dx, sigma0 = _inputs(rng)
+    z = force / sigma0
+    level[0], dx[1] = 0.0, 0.0
+    with np.errstate(divide="ignore"):
+        il = 1.0 / level
+    ref = np.array([lugre_step(*a) for a in zip(z, level, dx, sigma0)])
+    fast = np.array([lugre_step_fast(*a) for a in zip(z, level, il, dx, sigma0)])
+    zs = np.maximum(level / sigma0, np.abs(z))
+    assert np.max(np.abs(fast - ref) / zs) < 1e-8
+    assert fast[0] == z[0] and fast[1] == z[1]
+    assert np.max(np.abs(lugre_step_fast_np(z, level, il, dx, sigma0) - fast) / zs) < 1e-14
+    v = rng.normal(0.0, 0.05, z.size)
+    s1 = 10.0 ** rng.uniform(-3, 1, z.size)
+    fr = np.array([lugre_force(*a) for a in zip(z, v, level, sigma0, s1)])
+    ff = np.array([lugre_force_fast(*a) for a in zip(z, v, level, il, sigma0, s1)])
+    fs = np.maximum(level, np.abs(fr))
+    assert np.max(np.abs(ff - fr) / fs) < 1e-12
+    assert np.max(np.abs(lugre_force_fast_np(z, v, level, il, sigma0, s1) - ff) / fs) < 1e-14
