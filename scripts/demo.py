@@ -6,7 +6,7 @@
    ``dahl`` on the shaker logs where a combination has them.
 2. Diagnose report for one combination (G105/OBM/shale, starting from stribeck).
 3. ΔWOB table for all 12 combinations on the JHW-X case (the latest stribeck fit
-   of each), with an HTML report and a bar chart.
+   of each), with an HTML report and a bar chart (runs on ``--workers`` threads).
 4. A sweep of oscillator force amplitude × frequency for one combination, on a
    local Dask cluster, with a heat map.
 5. An index page linking the reports.
@@ -165,6 +165,7 @@ def main() -> None:
         samples=20 if args.full else 0,
         seed=args.seed,
         workers=args.workers,
+        scheduler="threads",  # no cluster to start for 12 runs and their bands
         progress=sys.stderr.isatty(),
         model="stribeck",
     )
