@@ -25,6 +25,7 @@ from aotsim.case import load_case
 ROOT = Path(__file__).resolve().parents[2]
 JHWX = ROOT / "datasets" / "wells" / "jhw-x.toml"
 SHORT = Path(__file__).parent / "data" / "short.toml"
+DIAGNOSED = Path(__file__).parent / "data" / "diagnosed_fits.json"
 
 
 def bundled_sets() -> dict[str, dict]:
@@ -152,6 +153,33 @@ def test_c_fluids_rocks_steels(combo_rows):
     ):
         g, s = d[f"G105/{rest}"], d[f"S135/{rest}"]
         assert abs(g - s) < 0.06 * g, f"{rest}: G105 {g:.1f} vs S135 {s:.1f} kN; {table}"
+
+
+@pytest.mark.slow
+def test_c_with_the_models_the_diagnosis_asks_for():
+    """OBM > WBM with the fits aotfit diagnose asks for on the bundled logs (issue 9).
+
+    ``tests/aotsim/data/diagnosed_fits.json`` (``scripts/diagnosed_fits.py``): each
+    combination's three replicates fitted jointly with the model the majority of their
+    one-by-one diagnoses from stribeck ask for; the verdicts are in each set's provenance.
+    """
+    doc = json.loads(DIAGNOSED.read_text())
+    sets = {f"{s['steel']}/{s['fluid']}/{s['rock']}": s for s in doc["sets"]}
+    assert len(sets) == 12
+    for combo, s in sets.items():
+        asked = [d["suggested_model"] for d in s["provenance"]["extra"]["diagnosis"]]
+        assert s["model"] == max(set(asked), key=asked.count), (combo, asked)
+    case = load_case(JHWX).replace({"numerics.ds": "2 m", "numerics.dt": None})
+    d = {}
+    for combo, s in sorted(sets.items()):
+        r = _run(case.for_fluid(s["fluid"]), s)
+        assert r.settled, combo
+        d[combo] = (r.delta_wob / 1e3, s["model"])
+    table = "; ".join(f"{c} {v:.1f} kN ({m})" for c, (v, m) in sorted(d.items()))
+    for steel in ("G105", "S135"):
+        for rock in ("sandstone", "shale", "limestone"):
+            obm, wbm = d[f"{steel}/OBM/{rock}"][0], d[f"{steel}/WBM/{rock}"][0]
+            assert obm > 1.01 * wbm, f"{steel}/{rock}: OBM {obm:.1f} vs WBM {wbm:.1f}; {table}"
 
 
 # --------------------------------------------------------------------------- (d)
