@@ -18,10 +18,12 @@ modelling choice the logs cannot test went the other way". Its cases:
 Cheap by construction: a case is run on a coarser grid (:data:`BAND_DS`, 2 m,
 or the case's own spacing if coarser; the time step then follows the grid)
 and enters the band as its *difference* from the nominal law run on that same
-grid, added to the nominal answer. On JHW-X the 2 m grid reads ΔWOB about 5 %
-low for every combination alike (docs/validation.md), so differences carry
-over; a case costs about a tenth of a 0.6 m run. ``low_N``/``high_N`` span
-the nominal and every case.
+grid, added to the nominal answer. On JHW-X the 2 m grid itself reads ΔWOB
+between 5.7 % low and 1.0 % high of the 0.6 m grid, depending on the
+combination, but a difference carries over: the band's cases agree with
+direct 0.6 m runs of the same alternatives within 0.8 kN (≤ 1.3 %,
+docs/validation.md §1); a case costs about a tenth of a 0.6 m run.
+``low_N``/``high_N`` span the nominal and every case.
 """
 
 from __future__ import annotations
