@@ -9,6 +9,8 @@ so no step-size limit applies:
   (exponential for alpha = 1, power law otherwise).
 - LuGre bristle state z: dz/dx = 1 - sigma0·z·s/L, so
   z -> z_ss + (z - z_ss)·exp(-sigma0·ξ/L) with z_ss = s·L/sigma0.
+- Both states are then held within the contact's static limit (the Coulomb bound,
+  see :mod:`aotfit.models.engine`).
 - Rate-and-state aging law dθ/dt = 1 - |v|·θ/d_c:
   θ -> θ·e^(-r) + Δt·(1 - e^(-r))/r with r = |v|·Δt/d_c.
 
@@ -130,8 +132,11 @@ def _dahl_step_ref(force, level, dx, sigma0, alpha):
         u_new = u * np.exp(-xi)
     else:
         # separable ODE: d(|u|^(1-alpha))/dxi = -(1-alpha)
-        w = abs(u) ** (1 - alpha) - (1 - alpha) * xi
-        mag = 0.0 if (alpha < 1 and w <= 0) or u == 0 else w ** (1 / (1 - alpha))
+        if u == 0:
+            mag = 0.0
+        else:
+            w = abs(u) ** (1 - alpha) - (1 - alpha) * xi
+            mag = 0.0 if alpha < 1 and w <= 0 else w ** (1 / (1 - alpha))
         u_new = np.sign(u) * mag
     return level * s * (1 - u_new)
 
@@ -150,6 +155,7 @@ def dahl_ref(level: np.ndarray, ctx, p: dict) -> np.ndarray:
         for k in range(lo + 1, hi):
             for slip in _slips(ctx, k):
                 force = _dahl_step_ref(force, level[k], slip, p["sigma0"], p["alpha"])
+            force = float(np.clip(force, -ctx.bound[k], ctx.bound[k]))
             out[k] = force
     return out
 
@@ -168,7 +174,14 @@ DAHL = Term(
             force_scaled=True,
             doc="pre-sliding stiffness at zero force",
         ),
-        ParamSpec("alpha", "-", 1.0, 0.3, 3.0, doc="shape exponent of the hysteresis curve"),
+        ParamSpec(
+            "alpha",
+            "-",
+            1.0,
+            0.0,
+            3.0,
+            doc="shape exponent of the hysteresis curve (0: a Jenkins spring-slider)",
+        ),
     ),
     reference=dahl_ref,
     kernels={"step": dahl_step},
@@ -214,6 +227,8 @@ def lugre_ref(level: np.ndarray, ctx, p: dict) -> np.ndarray:
                     if slip != 0:
                         z_ss = np.sign(slip) * level[k] / s0
                         z = z_ss + (z - z_ss) * np.exp(-s0 * abs(slip) / level[k])
+            if k > lo:
+                z = float(np.clip(z, -ctx.bound[k] / s0, ctx.bound[k] / s0))
             zdot = ctx.v[k] - s0 * abs(ctx.v[k]) * z / level[k] if level[k] > 0 else 0.0
             out[k] = s0 * z + s1 * zdot
     return out

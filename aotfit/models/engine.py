@@ -18,6 +18,16 @@ subtracted and the result clipped to ±L; the sliding level L·sgn v when it is
 not (NaN, the default). Dahl starts at that force, LuGre at z = F_0/sigma0.
 Rate-and-state starts at its steady state for the first sample's speed.
 
+Coulomb bound of the state: the contact cannot transmit more friction than its
+static limit L_static = L·max(1, mu_level(0)/mu_level(|v|)) (mu_level the level
+term alone: mu_s/mu(v) for Stribeck, 1 for Coulomb). After every step the Dahl
+force is clipped to ±BOUND_MARGIN·L_static and the LuGre deflection to
+±BOUND_MARGIN·L_static/sigma0. The dynamics never reach the bound while the
+level is steady or falls only with speed (the 2 % margin keeps it out of their
+way); it bites when the level drops faster than the pre-sliding distance can
+follow: the normal load removed during sliding, or a shape exponent alpha < 1
+whose state would otherwise carry the old force on.
+
 ``v_eps`` is the velocity resolution of the data (see
 :func:`velocity_resolution`): the sign of a static model is smoothed over no
 more than the velocity scale the data can resolve. In *steady* mode (curve logs
@@ -52,6 +62,9 @@ from aotfit.models.static import (
     smooth_sign,
     stribeck_kernel,
 )
+
+#: the state bound is this multiple of the static level L_static (see the module docstring)
+BOUND_MARGIN = 1.02
 
 # slots of the parameter index table
 SLOTS = (
@@ -336,8 +349,10 @@ def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, group, f_start, cons
             speed = abs(vk)
             if level_id == 1:
                 mu = stribeck_kernel(speed, mu_c, p[ix[MU_S]], p[ix[V_S]], p[ix[DELTA]])
+                peak = p[ix[MU_S]] / mu if mu > 0.0 and p[ix[MU_S]] > mu else 1.0
             else:
                 mu = mu_c
+                peak = 1.0
             if plan[P_DRIFT] == 1:
                 mu += drift_kernel(t[k], p[ix[D_MU]], p[ix[TAU]])
             if plan[P_RS] == 1:
@@ -380,6 +395,8 @@ def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, group, f_start, cons
                         force = dahl_step(force, level, dxa[k], p[ix[SIGMA0]], p[ix[ALPHA]])
                     else:
                         force = dahl_step(force, level, dx[k], p[ix[SIGMA0]], p[ix[ALPHA]])
+                    bound = BOUND_MARGIN * abs(level) * peak
+                    force = min(max(force, -bound), bound)
                 f = force
             else:
                 s0 = p[ix[SIGMA0]]
@@ -391,6 +408,8 @@ def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, group, f_start, cons
                         z = lugre_step(z, level, dxa[k], s0)
                     else:
                         z = lugre_step(z, level, dx[k], s0)
+                    zb = BOUND_MARGIN * abs(level) * peak / s0
+                    z = min(max(z, -zb), zb)
                 f = lugre_force(z, vk, level, s0, p[ix[SIGMA1]])
             out[k] = f + add
 
@@ -435,6 +454,7 @@ class Context:
         self.group = series.group
         self.f_start = series.f_start
         self.additive = np.zeros_like(series.v)  # set by forward_reference before the dynamics
+        self.bound = np.full_like(series.v, np.inf)  # the state bound, set likewise
         if dynamic or series.steady:
             self.direction = np.sign(series.v)
         else:
@@ -458,6 +478,9 @@ def forward_reference(terms, values: dict, series: Series) -> np.ndarray:
     ctx = Context(series, dynamic=dyn_t is not None)
     mods = [tm for tm in terms if tm.role == "modifier"]
     mu = level_t.reference(ctx.speed, values)
+    at_rest = level_t.reference(np.zeros(1), values)[0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        peak = np.where((mu > 0) & (at_rest > mu), at_rest / mu, 1.0)
     for tm in mods:
         if tm.stage == "mu":
             mu = tm.reference(mu, ctx, values)
@@ -472,6 +495,7 @@ def forward_reference(terms, values: dict, series: Series) -> np.ndarray:
     for tm in terms:
         if tm.role == "additive":
             ctx.additive = ctx.additive + tm.reference(ctx, values)
+    ctx.bound = BOUND_MARGIN * np.abs(level) * peak
     if dyn_t is None or series.steady:
         force = level * ctx.direction
     else:

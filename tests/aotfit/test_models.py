@@ -315,3 +315,29 @@ def test_dahl_from_rest_matches_fine_ode_integration():
 
     sol = solve_ivp(rhs, (0, t[-1]), [0.0], t_eval=t, rtol=1e-10, atol=1e-10, max_step=1e-4)
     assert np.max(np.abs(ours - sol.y[0])) / lvl < 2e-3
+
+
+@pytest.mark.parametrize("spec", ["coulomb+dahl", "stribeck+dahl", "stribeck+lugre"])
+@pytest.mark.parametrize("alpha", [0.05, 1.0, 2.5])
+def test_state_follows_the_load_off_within_the_coulomb_bound(spec, alpha):
+    """Unloading during sliding takes the friction with it, whatever the Dahl exponent.
+
+    The normal force falls from 40 N to 0 over 20 ms while the specimen slides on at
+    constant speed. Without the Coulomb bound a Dahl state with alpha < 1 would carry
+    its old force on for a whole pre-sliding distance per newton; with it, |F| never
+    exceeds 1.02 × the static limit mu_s·N (kernel and reference alike).
+    """
+    t = np.linspace(0.0, 0.2, 2001)
+    v = np.full_like(t, 2e-3)
+    normal = np.clip(40.0 * (0.12 - t) / 0.02, 0.0, 40.0)
+    model = parse_spec(spec)
+    vals = model.defaults() | {"mu_c": 0.3, "sigma0": 2e4}
+    extra = {"mu_s": 0.4, "alpha": alpha, "sigma1": 0.0}
+    vals.update({k: x for k, x in extra.items() if k in vals})
+    series = Series.from_segments([(t, v, normal)])
+    fast = model.evaluate(vals, series)
+    ref = model.evaluate_reference(vals, series)
+    np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-12)
+    static_limit = max(vals["mu_c"], vals.get("mu_s", 0.0)) * normal
+    assert np.all(np.abs(fast) <= 1.02 * static_limit + 1e-12)
+    assert np.all(fast[t >= 0.12] == 0.0)  # no load, no friction
