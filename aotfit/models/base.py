@@ -112,7 +112,7 @@ class Term:
         The term's parameters.
     reference : callable
         Numpy reference implementation. Signature by role (``p`` maps parameter
-        names to floats, ``ctx`` is a :class:`aotfit.models.engine.Context`):
+        names to floats, ``ctx`` is a :class:`aotfit.models.reference.Context`):
 
         - level: ``reference(speed, p) -> mu``
         - modifier: ``reference(value, ctx, p) -> value`` where ``value`` is

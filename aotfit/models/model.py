@@ -24,7 +24,7 @@ from typing import Mapping
 import numpy as np
 
 from aotfit.errors import ModelSpecError
-from aotfit.models import engine
+from aotfit.models import engine, reference
 from aotfit.models.base import ParamSpec, Term
 from aotfit.models.registry import get_term, register, sort_key
 from aotfit.models.replicate import replicate_params
@@ -164,7 +164,7 @@ class Model:
         """
         p = self.vector(values)
         if not self.builtin:
-            return engine.forward_reference(self.terms, self.as_dict(p), series)
+            return reference.forward_reference(self.terms, self.as_dict(p), series)
         plan, ix = self._plan(series.steady)
         out = np.empty(len(series))
         engine.forward(plan, ix, p, *series.kernel_arrays(), out)
@@ -172,7 +172,7 @@ class Model:
 
     def evaluate_reference(self, values, series: engine.Series) -> np.ndarray:
         """Same as :meth:`evaluate`, through the readable numpy references."""
-        return engine.forward_reference(self.terms, self.as_dict(self.vector(values)), series)
+        return reference.forward_reference(self.terms, self.as_dict(self.vector(values)), series)
 
     def sse_batch(
         self, P: np.ndarray, series: engine.Series, y: np.ndarray, w: np.ndarray
