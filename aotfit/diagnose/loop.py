@@ -26,6 +26,8 @@ from aotfit.identify import FitResult, fit
 from aotfit.models import Model, parse_spec
 from aotfit.signatures import Features, Signature, contribution_signature, signature, where
 
+#: a finding needs ΔBIC below this, the CV rmse down by CV_MARGIN, and every parameter of
+#: the added term identified by the refit (see :func:`_unidentified`)
 DBIC_THRESHOLD = -10.0
 CV_MARGIN = 0.02
 METRIC_KEYS = ("rmse", "nrmse", "aic", "bic", "cv_rmse")
@@ -103,6 +105,31 @@ def _scatter_text(res: FitResult) -> str:
     )
 
 
+def _unidentified(res: FitResult, work: FitResult) -> list[str]:
+    """The added term's parameters that the refit did not identify, with the fit's reason.
+
+    A parameter is unidentified when it sits at a bound, has no finite standard
+    error, or has a standard error above its value (the fit's own warnings say so).
+    """
+    new = [k for k in res.varied if k not in work.params and not k.startswith("rep_")]
+    out = []
+    for k in new:
+        why = next(
+            (
+                w
+                for w in res.warnings
+                if w.startswith(f"{k} = ")
+                and " bound " in w
+                or w.startswith(f"{k} is not identifiable")
+                or w.startswith(f"{k} is poorly identified")
+            ),
+            None,
+        )
+        if why is not None:
+            out.append(why)
+    return out
+
+
 def _test(name, bigger, data, work, work_cv, feats, seed, progress, nuisance=False) -> Finding:
     """Refit ``bigger`` (work's model + ``name``) and score it against ``work``."""
     _say(progress, f"testing {name}: refitting {bigger.spec}")
@@ -132,7 +159,12 @@ def _test(name, bigger, data, work, work_cv, feats, seed, progress, nuisance=Fal
         nuisance=nuisance,
     )
     counts = bool(dbic < DBIC_THRESHOLD and f.cv_gain >= CV_MARGIN)
-    return Finding(**{**f.__dict__, "evidence": _evidence(sig, f), "counts": counts})
+    evidence = _evidence(sig, f)
+    lost = [] if nuisance else _unidentified(res, work)
+    if counts and lost:
+        counts = False
+        evidence += "; not counted: the refit cannot identify the term (" + "; ".join(lost) + ")"
+    return Finding(**{**f.__dict__, "evidence": evidence, "counts": counts})
 
 
 def diagnose(

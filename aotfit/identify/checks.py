@@ -72,11 +72,32 @@ def sign_summary(logs) -> dict[str, Any]:
     }
 
 
-def provenance_warnings(logs, target: str) -> list[str]:
-    """Sentences about what the reader did to the logs that the user must know."""
+def reading_summary(logs) -> tuple[dict[str, Any], ...]:
+    """How each log was read: path, digest, the reader's provenance and warnings (JSON-ready)."""
+    from aotfit.jsonout import jsonable
+
     out = []
     for lg in logs:
+        prov = dict(getattr(lg, "provenance", None) or {})
+        entry = {"path": lg.path, "sha256": lg.sha256, **prov}
+        entry["warnings"] = list(getattr(lg, "warnings", None) or ())
+        out.append(jsonable(entry))
+    return tuple(out)
+
+
+def provenance_warnings(logs, target: str) -> list[str]:
+    """Sentences about what the reader did to the logs that the user must know.
+
+    The reader's own warnings (``Log.warnings``) come first; the sign sentences
+    below are only written for a log whose reader said nothing about its sign.
+    """
+    out: list[str] = []
+    for lg in logs:
         prov = getattr(lg, "provenance", None) or {}
+        own = [str(w) for w in (getattr(lg, "warnings", None) or ())]
+        out += [w if w.startswith(lg.path) else f"{lg.path}: {w}" for w in own]
+        if any("sign" in w for w in own):
+            continue
         sign = prov.get("sign") or {}
         share = sign.get("positive_work_share")
         pct = f"{100 * share:.0f} %" if share is not None else "most"

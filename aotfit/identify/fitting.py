@@ -36,7 +36,12 @@ import numpy as np
 
 from aotfit.data import FitData, prepare
 from aotfit.errors import FitInputError
-from aotfit.identify.checks import parameter_warnings, provenance_warnings, sign_summary
+from aotfit.identify.checks import (
+    parameter_warnings,
+    provenance_warnings,
+    reading_summary,
+    sign_summary,
+)
 from aotfit.identify.refine import Refined, lag1_autocorrelation, refine
 from aotfit.identify.result import FitResult, ParamValue, metrics
 from aotfit.identify.space import SearchSpace
@@ -309,6 +314,7 @@ def fit(
         restarts=restarts,
         agree=agree,
         sign=sign_summary(data.logs),
+        reading=reading_summary(data.logs),
     )
 
 
