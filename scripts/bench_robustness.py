@@ -20,6 +20,10 @@ Truth ranges (SI unless noted):
   mu_c U(0.1, 0.45), pre-sliding distance L/sigma0 log-U(5, 100) µm, alpha
   U(0.5, 2.5), c_v U(5, 150) N·s/m, sigma1 U(0, 60) N·s/m.
 
+``--single`` also fits every truth with the pre-restart search (one swarm, one
+local refinement from its best: ``n_local=1, max_rounds=1``) on the same log and
+seed, so the table shows what the restarts buy and what they cost.
+
 Prints a table and writes ``--out`` (JSON) with every fit. Usage::
 
     python scripts/bench_robustness.py --truths 50            # all six models
@@ -79,7 +83,7 @@ def make_log(spec: str, truth: dict, settings: dict, index: int, stage_s: float)
     return synth.shaker(spec, truth, seed=index, start=start, **settings)
 
 
-def run(models, n_truths, seeds, stage_s, master_seed):
+def run(models, n_truths, seeds, stage_s, master_seed, single=False):
     from aotfit.data import prepare
     from aotfit.identify import fit
     from aotfit.models import parse_spec
@@ -113,6 +117,12 @@ def run(models, n_truths, seeds, stage_s, master_seed):
                         "fitted": res.values,
                     }
                 )
+                if single:
+                    t0 = time.perf_counter()
+                    one = fit(model, data, seed=seed, n_local=1, max_rounds=1)
+                    rows[-1]["single_ratio"] = one.metrics["rmse"] / truth_rmse
+                    rows[-1]["single_ok"] = bool(one.metrics["rmse"] <= 1.01 * truth_rmse)
+                    rows[-1]["single_elapsed_s"] = time.perf_counter() - t0
                 flag = "ok " if rows[-1]["ok"] else "MISS"
                 print(
                     f"{spec:18s} truth {i:3d} seed {seed:5d} {flag} rmse/truth "
@@ -141,6 +151,11 @@ def summary(rows) -> list[dict]:
                 "extra_rounds": int(sum(r["rounds"] > 1 for r in rs)),
             }
         )
+        if all("single_ok" in r for r in rs):
+            single = np.array([r["single_elapsed_s"] for r in rs])
+            out[-1]["single_reached"] = int(sum(r["single_ok"] for r in rs))
+            out[-1]["single_worst_ratio"] = float(max(r["single_ratio"] for r in rs))
+            out[-1]["cost_vs_single"] = float(np.median(times / single))
     return out
 
 
@@ -152,8 +167,9 @@ def main() -> None:
     ap.add_argument("--stage-s", type=float, default=60.0, help="tribometer stage duration [s]")
     ap.add_argument("--master-seed", type=int, default=2026)
     ap.add_argument("--out", type=Path, default=Path("robustness.json"))
+    ap.add_argument("--single", action="store_true", help="also fit with one refinement")
     a = ap.parse_args()
-    rows = run(a.models, a.truths, a.seeds, a.stage_s, a.master_seed)
+    rows = run(a.models, a.truths, a.seeds, a.stage_s, a.master_seed, a.single)
     table = summary(rows)
     print(
         "\n| model | fits | reached the optimum | worst rmse/truth | median s | p90 s |"
@@ -166,6 +182,14 @@ def main() -> None:
             f"| {t['median_s']:.2f} | {t['p90_s']:.2f} | {t['mean_restarts']:.1f} "
             f"| {t['extra_rounds']} |"
         )
+    if a.single:
+        print("\n| model | one refinement: reached | worst rmse/truth | restarts' time / one's |")
+        print("|---|---|---|---|")
+        for t in table:
+            print(
+                f"| {t['model']} | {t['single_reached']}/{t['fits']} "
+                f"| {t['single_worst_ratio']:.4f} | {t['cost_vs_single']:.2f}× |"
+            )
     a.out.write_text(json.dumps({"summary": table, "fits": rows}, indent=1) + "\n")
     print(f"wrote {a.out}")
 
