@@ -6,8 +6,7 @@ Method ``pso+lsq`` (the default), in rounds:
    box on a *coarse* view of the data: every m-th sample of a pointwise model,
    8 contiguous windows for a model with a state (thinning would break it), at
    most ``pso_max_samples`` (4× that for windows) samples in all;
-2. least squares refine, on a finer view made the same way with at most
-   ``lsq_max_samples`` samples (4× for windows), from up to ``n_local``
+2. least squares refine, on the swarm's view, from up to ``n_local``
    *distinct* personal bests of the particles (at least 0.15 apart in the unit
    cube), and in the first round also from a data-based guess and from the
    caller's ``start`` (a parent model's optimum, say); ``n_local=1`` refines the
@@ -17,12 +16,13 @@ Method ``pso+lsq`` (the default), in rounds:
    (seed + 7919·round), up to ``max_rounds``; the refinements of every round
    count together.
 
-The best refinement is then polished on all samples, and the covariance comes
-from that optimum. ``FitResult.restarts`` is the number of refinements run and
-``FitResult.agree`` how many reached the best rmse; a fit whose optimum no
-second refinement confirmed carries a warning. ``pso`` alone returns the swarm's
-best; ``lsq`` alone refines from ``start`` (or the guess). Failing to converge
-is reported in the result, never raised.
+The best refinement is refined once more on a finer view made the same way
+(at most ``lsq_max_samples`` samples, 4× for windows), then polished on all
+samples, and the covariance comes from that optimum. ``FitResult.restarts``
+is the number of refinements run and ``FitResult.agree`` how many reached the
+best rmse; a fit whose optimum no second refinement confirmed carries a warning.
+``pso`` alone returns the swarm's best; ``lsq`` alone refines from ``start``
+(or the guess). Failing to converge is reported in the result, never raised.
 """
 
 from __future__ import annotations
@@ -139,13 +139,16 @@ def _global_search(model, data, space, seed, opts, start, progress):
             if start is not None:
                 starts.append(space.clip(start))
         for x0 in starts:
-            r = refine(model, coarse, space, x0, opts["coarse_nfev"], covariance=False)
+            r = refine(model, swarm_data, space, x0, opts["coarse_nfev"], covariance=False)
             nfev += r.nfev
             results.append(r)
         best, agree = _agreeing(results)
         if agree >= 2:
             break
-    return best.x, nfev, iters_done, len(results), agree, coarse
+    # the agreed optimum, refined once on the finer view before the polish on all samples
+    fine = refine(model, coarse, space, best.x, opts["coarse_nfev"], covariance=False)
+    nfev += fine.nfev
+    return fine.x, nfev, iters_done, len(results), agree, coarse
 
 
 def _replicate_params(model, x, cov, stderr, target) -> dict[str, ParamValue]:

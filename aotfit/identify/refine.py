@@ -19,6 +19,7 @@ import math
 import warnings
 from dataclasses import dataclass
 
+import lmfit  # at module level: a fit's elapsed_s measures the fit, not a first import
 import numpy as np
 
 from aotfit.data import FitData
@@ -59,8 +60,6 @@ def refine(
     covariance: bool = True,
 ) -> Refined:
     """Least squares from ``start`` (values); with the covariance of the optimum if asked."""
-    import lmfit
-
     lo, hi = space.internal_bounds()
     z0 = space.to_internal(start)
     params = lmfit.Parameters()

@@ -378,3 +378,36 @@ def test_walkthrough_example_runs(tmp_path, request):
     assert verdicts["stribeck+viscous"] == "adequate"
     assert verdicts["explain"] == "stribeck+viscous"
     assert (tmp_path / "out" / "explain.html").exists()
+
+
+def test_damper_log_with_force_and_displacement_only_finds_presliding(tmp_path):
+    """A band-brake friction damper: no load cell, no velocity channel, Dahl hysteresis.
+
+    The file holds time, displacement and friction force only. The reader derives the
+    velocity, nothing invents a normal force: the fit is of force levels (mu_c in N),
+    and diagnosing Coulomb finds the pre-sliding hysteresis.
+    """
+    from aotfit.identify import fit
+    from aotfit.logs import read_log
+
+    truth = dict(mu_c=0.3, sigma0=1.2e5, alpha=1.0)  # at 40 N: a 12 N level, 100 µm
+    log = synth.shaker(
+        "dahl", truth, seed=5, start="rest", normal_column=False, amplitude=4e-4, frequency=6.0
+    )
+    path = tmp_path / "damper.csv"
+    rows = np.column_stack([log.time, log.displacement * 1e3, log.friction])
+    header = "time [s],displacement [mm],friction_force [N]"
+    np.savetxt(path, rows, delimiter=",", header=header, comments="", fmt="%.9g")
+    read = read_log(path, kind="shaker")
+    assert read.normal_force is None
+
+    res = fit("dahl", [read], seed=0)
+    assert res.level_kind == "force"
+    assert res.params["mu_c"].unit == "N"
+    assert res.params["mu_c"].value == pytest.approx(0.3 * 40.0, rel=0.03)
+    assert res.params["sigma0"].value == pytest.approx(1.2e5, rel=0.05)
+    assert any("no normal force" in w for w in res.warnings)
+
+    d = diagnose("coulomb", [read])
+    assert d.top is not None and d.top.effect in ("dahl", "lugre"), d.verdict
+    assert d.top.rmse_after <= 0.2 * d.top.rmse_before
