@@ -72,19 +72,6 @@ def sign_summary(logs) -> dict[str, Any]:
     }
 
 
-def reading_summary(logs) -> tuple[dict[str, Any], ...]:
-    """How each log was read: path, digest, the reader's provenance and warnings (JSON-ready)."""
-    from aotfit.jsonout import jsonable
-
-    out = []
-    for lg in logs:
-        prov = dict(getattr(lg, "provenance", None) or {})
-        entry = {"path": lg.path, "sha256": lg.sha256, **prov}
-        entry["warnings"] = list(getattr(lg, "warnings", None) or ())
-        out.append(jsonable(entry))
-    return tuple(out)
-
-
 def provenance_warnings(logs, target: str) -> list[str]:
     """Sentences about what the reader did to the logs that the user must know.
 

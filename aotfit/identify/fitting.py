@@ -39,7 +39,6 @@ from aotfit.errors import FitInputError
 from aotfit.identify.checks import (
     parameter_warnings,
     provenance_warnings,
-    reading_summary,
     sign_summary,
 )
 from aotfit.identify.refine import Refined, lag1_autocorrelation, refine
@@ -317,7 +316,6 @@ def fit(
         restarts=restarts,
         agree=agree,
         sign=sign_summary(data.logs),
-        reading=reading_summary(data.logs),
     )
 
 

@@ -40,9 +40,9 @@ class FitResult:
     agree : how many of them reached the best rmse within 0.1 %.
     sign : the sign convention of the logs' friction force: ``{"flipped",
         "positive_work_share", "logs": [...]}`` (see ``docs/log-format.md``).
-    reading : how each log was read, one dict per log: ``path``, ``sha256`` and the
-        reader's provenance (the rig profile, the columns as mapped, the sign
-        decision, where the normal force came from, the reader's warnings), so that a
+    logs : one dict per log (:meth:`aotfit.logs.Log.describe`): path, sha256, the
+        combination and the reader's ``provenance`` (rig profile, columns as mapped,
+        sign decision, where the normal force came from) and ``warnings``, so that a
         stored fit says how its data were interpreted.
     """
 
@@ -67,7 +67,6 @@ class FitResult:
     restarts: int = 1
     agree: int = 1
     sign: Mapping[str, Any] = field(default_factory=dict)
-    reading: tuple[dict, ...] = ()
 
     @property
     def level_kind(self) -> str:
@@ -109,7 +108,6 @@ class FitResult:
             "restarts": self.restarts,
             "agree": self.agree,
             "sign": dict(self.sign),
-            "reading": [dict(d) for d in self.reading],
             "options": dict(self.options),
         }
 

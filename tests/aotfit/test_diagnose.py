@@ -395,11 +395,11 @@ def test_damper_log_with_force_and_displacement_only_finds_presliding(tmp_path):
         "dahl", truth, seed=5, start="rest", normal_column=False, amplitude=4e-4, frequency=6.0
     )
     path = tmp_path / "damper.csv"
-    rows = np.column_stack([log.time, log.displacement * 1e3, log.friction])
+    rows = np.column_stack([log.t, log.x * 1e3, log.friction])
     header = "time [s],displacement [mm],friction_force [N]"
     np.savetxt(path, rows, delimiter=",", header=header, comments="", fmt="%.9g")
     read = read_log(path, kind="shaker")
-    assert read.normal_force is None
+    assert read.normal is None and read.velocity_derived
 
     res = fit("dahl", [read], seed=0)
     assert res.level_kind == "force"

@@ -62,9 +62,9 @@ def test_dahl_fit_reaches_the_published_quality_and_is_stored_with_its_reading(t
     assert fit["metrics"]["rmse"] <= 0.30
     assert fit["level_kind"] == "coefficient"  # the file has a normal-force column
     assert fit["agree"] >= 2
-    (reading,) = fit["reading"]
-    assert reading["sha256"] and reading["sign"]["flipped"] is True
-    assert reading["sign"]["positive_work_share"] > 0.6
+    (log,) = fit["logs"]
+    assert log["sha256"] and log["provenance"]["sign"]["flipped"] is True
+    assert log["provenance"]["sign"]["positive_work_share"] > 0.6
     shown = _aotfit("db", "show", str(fit["fit_id"]), "--db", str(db), tmp_path=tmp_path)
     assert "flipped" in json.dumps(shown)
 
