@@ -60,6 +60,23 @@ def pointwise(model: Model) -> bool:
     return model.is_static and not model.has("rate_state")
 
 
+def fitted_speed_range(data: FitData) -> dict[str, float]:
+    """The sliding speeds the fit saw [m/s]: ``v_min`` and ``v_max``.
+
+    ``v_max`` is the 99.5th percentile of |v| (a noise spike is no speed the data
+    vouch for), ``v_min`` the 5th percentile of |v| over the samples faster than the
+    velocity resolution ``v_eps`` (a reversal passes through zero; the slowest stage
+    or the slow part of a stroke is what was measured). ``aotsim`` compares them with
+    the wall's sliding speeds to flag extrapolated terms (:mod:`aotsim.flags`).
+    """
+    speed = np.abs(data.series.v)
+    if speed.size == 0:
+        return {}
+    moving = speed[speed > data.series.v_eps]
+    v_min = float(np.quantile(moving, 0.05)) if moving.size else 0.0
+    return {"v_min": v_min, "v_max": float(np.quantile(speed, 0.995))}
+
+
 def coarse_view(model: Model, data: FitData, max_samples: int) -> FitData:
     """At most ``max_samples`` samples (4× for a model with a state) that keep the
     model's evaluation honest: every m-th sample of a pointwise model, 8
@@ -301,7 +318,12 @@ def fit(
         target=target,
         mode=data.mode,
         logs=tuple(lg.describe() for lg in data.logs),
-        constants={"v_eps": data.series.v_eps, "n_ref": data.series.n_ref, "v_star": V_STAR},
+        constants={
+            "v_eps": data.series.v_eps,
+            "n_ref": data.series.n_ref,
+            "v_star": V_STAR,
+            **fitted_speed_range(data),
+        },
         options={
             "stages": stages,
             "pso_particles": n_particles,

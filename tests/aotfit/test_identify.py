@@ -270,3 +270,22 @@ def test_the_old_sliding_start_misfits_a_log_from_rest():
     sliding = model.evaluate(truth, unknown)
     early = data.series.t < 0.25
     assert np.sqrt(np.mean((sliding - data.y)[early] ** 2)) > 5 * _truth_rmse("dahl", truth, data)
+
+
+def test_fit_records_the_sliding_speeds_it_saw():
+    """constants.v_min / v_max: what aotsim compares with the wall's speeds (aotsim.flags)."""
+    log = synth.tribometer(
+        "stribeck",
+        dict(mu_c=0.25, mu_s=0.35, v_s=1e-3, delta=1.4),
+        velocities_mm_s=(0.2, 1.0, 4.0),
+        stage_duration=20.0,
+        seed=1,
+    )
+    res = fit("stribeck", [log], seed=0)
+    c = res.to_dict()["constants"]
+    assert c["v_max"] == pytest.approx(4e-3, rel=0.02)
+    assert c["v_min"] == pytest.approx(2e-4, rel=0.1)
+    from aotsim.flags import fitted_range
+
+    rng = fitted_range({"provenance": {"constants": c}, "constants": c})
+    assert rng.v_max == pytest.approx(c["v_max"]) and rng.source == "constants.v_max"
