@@ -127,13 +127,7 @@ def execute(
         with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
             tfuts = {pool.submit(run_task, case, t, options): t for t in tasks}
             try:
-                for fut in done(tfuts):
-                    t = tfuts[fut]
-                    r = fut.result()
-                    results[t.index] = r
-                    if on_result:
-                        on_result(t, r)
-                    bar.update(1)
+                _gather(done(tfuts), tfuts, results, on_result, bar)
             finally:
                 bar.close()
                 for fut in tfuts:
@@ -170,13 +164,7 @@ def execute(
             ): t
             for t in tasks
         }
-        for fut in as_completed(futs):
-            t = futs[fut]
-            r = fut.result()
-            results[t.index] = r
-            if on_result:
-                on_result(t, r)
-            bar.update(1)
+        _gather(as_completed(futs), futs, results, on_result, bar)
     finally:
         bar.close()
         client.close()
@@ -199,3 +187,14 @@ def _bar(total: int, show: bool):
     from tqdm import tqdm
 
     return tqdm(total=total, desc="sweep", unit="run")
+
+
+def _gather(completed, futures, results, on_result, bar) -> None:
+    """Results of ``futures`` (future -> task) in the order ``completed`` yields them."""
+    for fut in completed:
+        t = futures[fut]
+        r = fut.result()
+        results[t.index] = r
+        if on_result:
+            on_result(t, r)
+        bar.update(1)
