@@ -146,7 +146,9 @@ def fig_stribeck(data, fits):
     grid = np.geomspace(max(vmin, 1e-3 * np.abs(v).max()), np.abs(v).max(), 200)
     n_ref = float(np.median(normal[normal > 0])) if np.any(normal > 0) else 1.0
     for i, (label, res) in enumerate(fits):
-        model = parse_spec(res.model)
+        # the curve of the mean log: a replicate term (one level per log, mean 1) is left out
+        model = parse_spec("+".join(t for t in res.model.split("+") if t != "replicate"))
+        values = {k: v for k, v in res.values.items() if k in model.names}
         s = Series.from_segments(
             [(np.full_like(grid, np.median(data.series.t)), grid, np.full_like(grid, n_ref))],
             steady=True,
@@ -154,7 +156,9 @@ def fig_stribeck(data, fits):
             n_ref=data.series.n_ref,
         )
         with np.errstate(all="ignore"):
-            f = model.evaluate(res.values, s)
+            f = model.evaluate(values, s)
+        if len(values) < len(res.values):
+            label += " (mean replicate)"
         ax.plot(grid * 1e3, np.abs(f) / n_ref, "-", color=COLORS[i % 6], label=label)
     ax.set_xscale("log")
     ax.set_xlabel("sliding speed [mm/s]")

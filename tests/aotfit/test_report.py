@@ -135,3 +135,22 @@ def test_report_loads_in_headless_chromium(diag, shaker_diag, tmp_path):
             timeout=120,
         )
         assert shot.exists() and shot.stat().st_size > 10_000
+
+
+def test_stribeck_curve_of_a_fit_with_a_replicate_term(tmp_path):
+    """A joint fit with one level per log (``replicate``) is drawn at the mean log.
+
+    The diagnosis of replicates with level scatter suggests e.g.
+    stribeck+replicate+viscous; the Stribeck-curve figure evaluated it without the
+    logs' level parameters and the report failed with "unknown parameters rep_1".
+    """
+    logs = [
+        synth.tribometer(
+            "stribeck+viscous", dict(TRUTH, mu_c=mc), velocities_mm_s=V, stage_duration=10, seed=s
+        )
+        for s, mc in enumerate((0.24, 0.25, 0.26))
+    ]
+    cmp_ = compare(["stribeck", "stribeck+replicate"], logs)
+    assert cmp_.models[1].fit.values["rep_1"] != 0.0
+    text = write_report(cmp_, tmp_path / "r.html").read_text(encoding="utf-8")
+    assert "Stribeck curve" in text
