@@ -13,6 +13,11 @@ fits carry), without the model-form band:
 * on ``--workers`` threads in this process (``scheduler="threads"``), with the
   share of a run that holds the GIL (time outside the kernel), which bounds it.
 
+Every variant is timed warm: one scenario runs first in this process and on
+each Dask worker, untimed, so that none pays for loading the numba kernels
+(without it the serial table, run first, carried the loading and read 1.5×
+slow per scenario).
+
 Reported: wall time and scenarios per minute of each, the ratio, the load
 average before and after (the machine is shared: other jobs take cores from
 both), the CPU time of the serial table (``time.process_time``) and of the
@@ -76,6 +81,11 @@ def gil_share(case, pset_: dict, combo: str) -> float:
     return (total - inside[0]) / total
 
 
+def _warm_worker(case, sets: dict, combos: list) -> None:
+    """One scenario on a Dask worker, so that its kernels are loaded before timing."""
+    combo_wob(case, sets, combos, samples=0, workers=0, band=False)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--combos", type=int, default=2)
@@ -87,6 +97,12 @@ def main(argv: list[str] | None = None) -> None:
     sets = {c: pset(c) for c in combos}
     n = a.combos * (1 + a.samples)
     out = {}
+    # warm-up: one scenario in this process first, so that no variant pays for loading
+    # (or compiling) the numba kernels; the Dask workers get theirs below
+    warm = {combos[0]: sets[combos[0]]}
+    t = time.perf_counter()
+    combo_wob(case, warm, combos[:1], samples=0, workers=0, band=False)
+    print(f"warm-up (one scenario, kernels loaded): {time.perf_counter() - t:.1f} s", flush=True)
     # serial: one run after another in this process
     load0 = os.getloadavg()[0]
     t, c = time.perf_counter(), time.process_time()
@@ -114,6 +130,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     client = Client(cluster)
     start = time.perf_counter() - t
+    # each worker runs the warm-up scenario before the clock starts (not counted)
+    client.run(_warm_worker, case, warm, combos[:1])
     cpu0 = sum(client.run(time.process_time).values())
     load0 = os.getloadavg()[0]
     t = time.perf_counter()
