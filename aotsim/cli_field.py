@@ -127,8 +127,9 @@ def _flag_text(r) -> str:
 
 def format_wob_table(table) -> str:
     lines = [f"case {table.case}" + (f", model {table.model}" if table.model else "")]
+    mw = max([22] + [len(r.model) + 2 for r in table.rows])  # the model column fits every name
     hdr = (
-        f"{'combination':<22}{'model':<22}{'fit':>5}{'ΔWOB [kN]':>11}{'90 % [kN]':>15}"
+        f"{'combination':<22}{'model':<{mw}}{'fit':>5}{'ΔWOB [kN]':>11}{'90 % [kN]':>15}"
         f"{'band [kN]':>13}{'flags':>6}"
         f"{'vib. length [m]':>17}{'friction pre/avg [kN]':>23}{'hook load [kN]':>16}"
     )
@@ -141,7 +142,7 @@ def format_wob_table(table) -> str:
         )
         fr = f"{r.friction_pre_N / 1e3:.1f}/{r.friction_avg_N / 1e3:.1f}"
         lines.append(
-            f"{r.combo:<22}{r.model:<22}{str(r.fit_id):>5}{r.delta_wob_N / 1e3:>11.2f}"
+            f"{r.combo:<22}{r.model:<{mw}}{str(r.fit_id):>5}{r.delta_wob_N / 1e3:>11.2f}"
             f"{iv:>15}{_band_text(r):>13}{_flag_text(r):>6}"
             f"{r.vibration_length_m:>17.0f}{fr:>23}{r.hookload_avg_N / 1e3:>16.1f}"
         )

@@ -1,15 +1,22 @@
 #!/usr/bin/env python
 """The main job on the bundled data (``make demo``).
 
-1. Fit every steel–fluid–rock combination of ``datasets/logs`` into a fresh
-   SQLite database: ``stribeck`` on the three tribometer replicates jointly,
-   ``dahl`` on the shaker logs where a combination has them.
-2. Diagnose report for one combination (G105/OBM/shale, starting from stribeck).
-3. ΔWOB table for all 12 combinations on the JHW-X case (the latest stribeck fit
-   of each), with an HTML report and a bar chart (runs on ``--workers`` threads).
-4. A sweep of oscillator force amplitude × frequency for one combination, on a
-   local Dask cluster, with a heat map.
-5. An index page linking the reports.
+1. Fit and diagnose every steel–fluid–rock combination of ``datasets/logs``
+   into a fresh SQLite database: ``stribeck`` on the three tribometer replicates
+   jointly, then ``aotfit diagnose`` from that fit (the replicate scatter tested
+   first, as a nuisance), and the refit with the model the diagnosis asks for
+   (``stribeck+replicate+viscous`` on the water-based muds, for example);
+   ``dahl`` on the shaker logs where a combination has them. The combinations
+   run on a local Dask cluster of ``--workers`` processes; the database is
+   written in this process. One combination's diagnosis (``--diagnose``) is
+   written as an HTML report.
+2. ΔWOB table for all 12 combinations on the JHW-X case, each with the model its
+   diagnosis asked for (stribeck where it found stribeck adequate), with the
+   model-form band, an HTML report and a bar chart (runs on ``--workers``
+   threads).
+3. A sweep of oscillator force amplitude × frequency for the diagnosed
+   combination, on the same Dask cluster, with a heat map.
+4. An index page linking the reports.
 
 Usage: ``python scripts/demo.py [--out demo-out] [--full]``. ``--full`` is the
 full-length version: it regenerates the tribometer logs with the real protocol
@@ -22,6 +29,7 @@ from __future__ import annotations
 import argparse
 import html
 import json
+import logging
 import sys
 import time
 from collections import defaultdict
@@ -29,45 +37,111 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "datasets" / "wells" / "jhw-x.toml"
-DIAGNOSE_COMBO = "G105/OBM/shale"
+DIAGNOSE_COMBO = "G105/WBM/shale"
 
 
 def _say(msg: str) -> None:
     print(msg, flush=True)
 
 
-def fit_all(logs_dir: Path, db_path: Path, seed: int) -> list[dict]:
-    from aotfit.db import Database
+def _described(logs) -> list[dict]:
+    return [lg.describe() | {"meta": dict(lg.meta)} for lg in logs]
+
+
+def fit_and_diagnose(combo: str, paths: list[str], seed: int, report: str | None) -> dict:
+    """One combination's tribometer logs: the stribeck fit, its diagnosis, the refit asked for.
+
+    Runs on a Dask worker; returns plain data (the fits as ``to_dict()``) for the
+    database, which only the main process writes.
+    """
+    from aotfit.diagnose import diagnose
     from aotfit.identify import fit
     from aotfit.logs import read_log
 
-    groups: dict[tuple[str, str], list] = defaultdict(list)
+    t0 = time.perf_counter()
+    logs = [read_log(p) for p in paths]
+    base = fit("stribeck", logs, seed=seed)
+    diag = diagnose("stribeck", logs, seed=seed, apply=True, base=base)
+    if report:
+        from aotfit.report import write_report
+
+        write_report(diag, report, title=f"Diagnosis of stribeck on {combo}")
+    return {
+        "combo": combo,
+        "logs": _described(logs),
+        "base": base.to_dict(),
+        "refit": diag.applied.to_dict() if diag.applied is not None else None,
+        "verdict": diag.verdict,
+        "nuisance": [f.effect for f in diag.nuisance],
+        "findings": [
+            (f.effect, f.delta_bic, f.rmse_before, f.rmse_after) for f in diag.findings[:3]
+        ],
+        "where": [r.sentence() for r in diag.where[:2]],
+        "elapsed_s": time.perf_counter() - t0,
+    }
+
+
+def fit_shaker(combo: str, paths: list[str], seed: int) -> dict:
+    """``dahl`` on one combination's shaker logs (on a Dask worker)."""
+    from aotfit.identify import fit
+    from aotfit.logs import read_log
+
+    logs = [read_log(p) for p in paths]
+    res = fit("dahl", logs, seed=seed)
+    return {"combo": combo, "logs": _described(logs), "fit": res.to_dict()}
+
+
+def fit_all(logs_dir: Path, db_path: Path, seed: int, client, out: Path) -> tuple:
+    """Fit and diagnose every combination on ``client``'s workers; store every fit.
+
+    Returns the parameter-table rows; per combination, the id of the fit the ΔWOB
+    table uses (the diagnosed refit, or the stribeck fit when it is adequate); and
+    the workers' results by (combination, log kind).
+    """
+    from dask.distributed import as_completed
+
+    from aotfit.db import Database
+    from aotfit.logs import read_log
+
+    groups: dict[tuple[str, str], list[str]] = defaultdict(list)
     for kind in ("tribometer", "shaker"):
         for path in sorted((logs_dir / kind).glob("*.csv")):
-            log = read_log(path)
-            groups[(log.combo, kind)].append(log)
-    rows = []
-    with Database(db_path) as db:
-        for (combo, kind), logs in sorted(
-            groups.items(), key=lambda kv: (kv[0][1] != "shaker", kv[0][0])
-        ):
-            spec = "stribeck" if kind == "tribometer" else "dahl"
-            res = fit(spec, logs, seed=seed, progress=sys.stderr.isatty())
-            doc = res.to_dict()
-            fit_id = db.record_fit(res, [lg.describe() | {"meta": dict(lg.meta)} for lg in logs])
-            rows.append({"id": fit_id, "combo": combo, "kind": kind, "doc": doc})
-            _say(
-                f"  fitted {spec:<9} {combo:<22} {len(logs)} {kind} logs "
-                f"rmse {res.metrics['rmse']:.3f} N  ({res.elapsed_s:.1f} s)"
-            )
-    return rows
+            groups[(read_log(path).combo, kind)].append(str(path))
+    futures = []
+    for (combo, kind), paths in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        if kind == "tribometer":
+            report = out / f"diagnose_{combo.replace('/', '_')}.html"
+            report = str(report) if combo == DIAGNOSE_COMBO else None
+            futures.append(client.submit(fit_and_diagnose, combo, paths, seed, report))
+        else:
+            futures.append(client.submit(fit_shaker, combo, paths, seed))
+    done = {}
+    for fut in as_completed(futures):
+        r = fut.result()
+        kind = "tribometer" if "base" in r else "shaker"
+        done[(r["combo"], kind)] = r
+        if kind == "tribometer":
+            model = r["refit"]["model"] if r["refit"] else "stribeck"
+            _say(f"  {r['combo']:<22} {r['verdict']:<18} -> {model}  ({r['elapsed_s']:.1f} s)")
+    rows, chosen = [], {}
+    with Database(db_path) as db:  # written here, in one order, whatever the finishing order
+        for (combo, kind), r in sorted(done.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+            docs = [r["fit"]] if kind == "shaker" else [r["base"], r["refit"]]
+            for doc in docs:
+                if doc is None:
+                    continue
+                fid = db.record_fit(doc, r["logs"])
+                rows.append({"id": fid, "combo": combo, "kind": kind, "doc": doc})
+                if kind == "tribometer":
+                    chosen[combo] = fid  # the refit, recorded after the base, when there is one
+    return rows, chosen, done
 
 
 def param_table(rows: list[dict]) -> str:
-    names = ["mu_c", "mu_s", "v_s", "delta", "sigma0", "alpha"]
-    head = f"{'id':>3}  {'combination':<22} {'model':<13}" + "".join(f"{n:>21}" for n in names)
+    names = ["mu_c", "mu_s", "v_s", "delta", "c_v", "sigma0", "alpha"]
+    head = f"{'id':>3}  {'combination':<22} {'model':<26}" + "".join(f"{n:>21}" for n in names)
     lines = [head + f"{'rmse [N]':>10}", "-" * (len(head) + 10)]
-    for r in sorted(rows, key=lambda r: (r["combo"], r["kind"] != "tribometer")):
+    for r in sorted(rows, key=lambda r: (r["combo"], r["kind"] != "tribometer", r["id"])):
         p = r["doc"]["params"]
         cells = []
         for n in names:
@@ -77,37 +151,23 @@ def param_table(rows: list[dict]) -> str:
             v, se = p[n]["value"], p[n]["stderr"]
             cells.append(f"{(f'{v:.4g} ± {se:.2g}' if se is not None else f'{v:.4g} ± -'):>21}")
         lines.append(
-            f"{r['id']:>3}  {r['combo']:<22} {r['doc']['model']:<13}"
+            f"{r['id']:>3}  {r['combo']:<22} {r['doc']['model']:<26}"
             + "".join(cells)
             + f"{r['doc']['metrics']['rmse']:>10.4f}"
         )
     return "\n".join(lines)
 
 
-def diagnose_report(logs_dir: Path, out: Path, seed: int) -> Path | None:
-    """Diagnosis of stribeck on one combination's tribometer logs, as an HTML report."""
-    from aotfit.diagnose import diagnose
-    from aotfit.logs import read_log
-
-    steel, fluid, rock = DIAGNOSE_COMBO.split("/")
-    logs = [
-        read_log(p)
-        for p in sorted((logs_dir / "tribometer").glob(f"{steel}_{fluid}_{rock}_r*.csv"))
-    ]
-    diag = diagnose("stribeck", logs, seed=seed, apply=True)
-    _say(f"  verdict for stribeck on {DIAGNOSE_COMBO}: {diag.verdict}")
-    for f in diag.findings[:3]:
-        _say(
-            f"    {f.effect}: ΔBIC {f.delta_bic:.0f}, "
-            f"rmse {f.rmse_before:.4g} → {f.rmse_after:.4g} N"
-        )
-    for r in diag.where[:2]:
-        _say(f"    {r.sentence()}")
-    from aotfit.report import write_report
-
-    path = out / f"diagnose_{steel}_{fluid}_{rock}.html"
-    write_report(diag, path, title=f"Diagnosis of stribeck on {DIAGNOSE_COMBO}")
-    return path
+def diagnosis_summary(done: dict) -> str:
+    """The diagnosed combination's findings and where stribeck fails, as printed lines."""
+    r = done[(DIAGNOSE_COMBO, "tribometer")]
+    lines = [f"  verdict for stribeck on {DIAGNOSE_COMBO}: {r['verdict']}"]
+    if r["nuisance"]:
+        lines.append(f"    nuisance: {', '.join(r['nuisance'])} (kept while the terms are tested)")
+    for effect, dbic, before, after in r["findings"]:
+        lines.append(f"    {effect}: ΔBIC {dbic:.0f}, rmse {before:.4g} → {after:.4g} N")
+    lines += [f"    {w}" for w in r["where"]]
+    return "\n".join(lines)
 
 
 def main() -> None:
@@ -115,17 +175,18 @@ def main() -> None:
     ap.add_argument("--out", default="demo-out", help="output folder")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--full", action="store_true", help="the full-length version (about 1 h)")
-    ap.add_argument("--workers", type=int, default=2, help="Dask workers for the sweep")
+    ap.add_argument("--workers", type=int, default=2, help="Dask workers (and threads for ΔWOB)")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
+    stamps: list[tuple[str, float]] = []
     logs_dir = ROOT / "datasets" / "logs"
     if args.full:
         import subprocess
 
         logs_dir = out / "logs-full"
-        _say(f"[0/5] full-length logs (13 stages × 180 s) -> {logs_dir}")
+        _say(f"[0/4] full-length logs (13 stages × 180 s) -> {logs_dir}")
         subprocess.run(
             [
                 sys.executable,
@@ -140,55 +201,78 @@ def main() -> None:
     db_path = out / "aotfit.sqlite"
     for suffix in ("", "-wal", "-shm"):
         Path(str(db_path) + suffix).unlink(missing_ok=True)
+    for old in out.glob("diagnose_*.html"):
+        old.unlink()
 
-    _say(f"[1/5] fitting the logs in {logs_dir} into {db_path}")
-    rows = fit_all(logs_dir, db_path, args.seed)
-    _say("\n" + param_table(rows) + "\n")
-    from aotfit.db import Database
+    from dask.distributed import Client, LocalCluster
 
-    with Database(db_path) as db:
-        (out / "parameter_sets.json").write_text(db.export("json", all_fits=True) + "\n")
-
-    _say(f"[2/5] diagnosing stribeck on {DIAGNOSE_COMBO}")
-    diag_html = diagnose_report(logs_dir, out, args.seed)
-
-    _say("[3/5] ΔWOB for every combination on JHW-X (latest stribeck fit of each)")
-    from aotsim.case import load_case
-    from aotsim.cli_field import format_wob_table, load_sets, write_wob_report
-    from aotsim.combos import combo_wob
-
-    case = load_case(CASE)
-    sets, _ = load_sets(str(db_path), None, "stribeck")
-    table = combo_wob(
-        case,
-        sets,
-        samples=20 if args.full else 0,
-        seed=args.seed,
-        workers=args.workers,
-        scheduler="threads",  # no cluster to start for 12 runs and their bands
-        progress=sys.stderr.isatty(),
-        model="stribeck",
+    cluster = LocalCluster(
+        n_workers=args.workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
     )
-    _say(format_wob_table(table))
-    (out / "wob.json").write_text(json.dumps(table.to_dict(), indent=2) + "\n")
-    wob_html = write_wob_report(table, out / "wob.html")
+    client = Client(cluster)
+    stamps.append(("start-up", time.perf_counter() - t0))
+    try:
+        _say(
+            f"[1/4] fitting and diagnosing every combination in {logs_dir} "
+            f"({args.workers} Dask workers) into {db_path}"
+        )
+        rows, chosen, done = fit_all(logs_dir, db_path, args.seed, client, out)
+        _say("\n" + param_table(rows) + "\n")
+        _say(diagnosis_summary(done))
+        from aotfit.db import Database
 
-    n = 5 if args.full else 3
-    _say(f"[4/5] sweep: force amplitude × frequency ({n} × {n}) for {DIAGNOSE_COMBO}")
-    from aotsim.sweep import parse_vary, plot_sweep, sweep
+        with Database(db_path) as db:
+            (out / "parameter_sets.json").write_text(db.export("json", all_fits=True) + "\n")
+        stamps.append(("fits and diagnoses", time.perf_counter() - t0))
 
-    varies = [
-        parse_vary(f"oscillator.force_amplitude=10kN:50kN:{n}"),
-        parse_vary(f"oscillator.frequency=8Hz:24Hz:{n}"),
-    ]
-    res = sweep(
-        case,
-        varies,
-        {DIAGNOSE_COMBO: sets[DIAGNOSE_COMBO]},
-        workers=args.workers,
-        out=out / "sweep.csv",
-        progress=sys.stderr.isatty(),
-    )
+        _say("[2/4] ΔWOB for every combination on JHW-X (the model each diagnosis asked for)")
+        from aotsim.case import load_case
+        from aotsim.cli_field import format_wob_table, write_wob_report
+        from aotsim.combos import combo_wob
+        from aotsim.psets import fit_id, read_sets
+
+        case = load_case(CASE)
+        src = read_sets(str(db_path), None)
+        sets = {c: next(s for s in src.every[c] if fit_id(s) == fid) for c, fid in chosen.items()}
+        table = combo_wob(
+            case,
+            sets,
+            samples=20 if args.full else 0,
+            seed=args.seed,
+            workers=args.workers,
+            scheduler="threads",  # in this process: no data to ship for 12 runs and their bands
+            progress=sys.stderr.isatty(),
+            competing={c: src.competing(c, s) for c, s in sets.items()},
+        )
+        _say(format_wob_table(table))
+        (out / "wob.json").write_text(json.dumps(table.to_dict(), indent=2) + "\n")
+        wob_html = write_wob_report(table, out / "wob.html")
+        stamps.append(("ΔWOB table", time.perf_counter() - t0))
+
+        n = 5 if args.full else 3
+        _say(f"[3/4] sweep: force amplitude × frequency ({n} × {n}) for {DIAGNOSE_COMBO}")
+        from aotsim.sweep import parse_vary, plot_sweep, sweep
+
+        varies = [
+            parse_vary(f"oscillator.force_amplitude=10kN:50kN:{n}"),
+            parse_vary(f"oscillator.frequency=8Hz:24Hz:{n}"),
+        ]
+        res = sweep(
+            case,
+            varies,
+            {DIAGNOSE_COMBO: sets[DIAGNOSE_COMBO]},
+            scheduler=cluster.scheduler_address,
+            out=out / "sweep.csv",
+            progress=sys.stderr.isatty(),
+        )
+        stamps.append(("sweep", time.perf_counter() - t0))
+    finally:
+        client.close()
+        cluster.close()
     pngs = plot_sweep(res, out / "sweep-plots")
     best = res.best()[DIAGNOSE_COMBO]
     _say(
@@ -196,15 +280,15 @@ def main() -> None:
         f"{best['oscillator.force_amplitude'] / 1e3:.0f} kN, {best['oscillator.frequency']:.0f} Hz"
     )
 
-    _say("[5/5] index page")
+    _say("[4/4] index page")
+    diag_html = out / f"diagnose_{DIAGNOSE_COMBO.replace('/', '_')}.html"
     links = [
+        (f"Diagnosis of stribeck on {DIAGNOSE_COMBO}", diag_html.name),
         ("Parameter sets (JSON)", "parameter_sets.json"),
         ("ΔWOB table", wob_html.name),
         ("ΔWOB table (JSON)", "wob.json"),
         ("Sweep results (CSV)", "sweep.csv"),
     ]
-    if diag_html:
-        links.insert(0, (f"Diagnosis of stribeck on {DIAGNOSE_COMBO}", diag_html.name))
     links += [(f"Sweep heat map {p.stem}", f"sweep-plots/{p.name}") for p in pngs]
     items = "".join(f"<li><a href='{html.escape(h)}'>{html.escape(t)}</a></li>" for t, h in links)
     (out / "index.html").write_text(
@@ -212,7 +296,13 @@ def main() -> None:
         f"<body><h1>aotkit demo</h1><ul>{items}</ul></body></html>\n",
         encoding="utf-8",
     )
-    _say(f"\ndone in {time.perf_counter() - t0:.0f} s. Outputs in {out.resolve()}:")
+    total = time.perf_counter() - t0
+    prev = 0.0
+    parts = []
+    for name, t in stamps:
+        parts.append(f"{name} {t - prev:.0f} s")
+        prev = t
+    _say(f"\ndone in {total:.0f} s ({', '.join(parts)}). Outputs in {out.resolve()}:")
     _say(f"  {out / 'index.html'}  (links every report)")
     _say(f"  {db_path}  (parameter database)")
 
