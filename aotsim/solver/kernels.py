@@ -41,7 +41,9 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from aotfit.models.fast import stribeck1_mu_fast
 from aotfit.models.static import stribeck_kernel
@@ -147,6 +149,43 @@ def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, store_dv=True):
     return f, vn, uc
 
 
+def _frozen_select(builder, cmp, x, y):
+    """LLVM IR of ``x if x <cmp> y else y`` (ordered compare: y if either is NaN), passed
+    through ``freeze`` (which returns its operand unchanged; llvmlite's IRBuilder has no
+    freeze method, hence the bare instruction)."""
+    picked = builder.select(builder.fcmp_ordered(cmp, x, y), x, y)
+    frozen = ir.Instruction(builder.block, picked.type, "freeze", [picked])
+    builder._insert(frozen)
+    return frozen
+
+
+# Why the window's running min/max go through these and not through a conditional
+# expression: ``m[i] = x if x < m[i] else m[i]`` stores a select of the value loaded from
+# the same address, and LLVM's x86 backend turns the vectorised form into a masked store
+# (``vmaskmovpd``), slow on this machine's AMD EPYC (Zen 3): a min and a max of 9 202
+# nodes measured 1.0 ns/node that way, 0.35 ns with the freeze, which hides the select
+# from that fold (the loop vectoriser passes it through: ``vminpd``/``vmaxpd`` and plain
+# stores). The two masked stores cost the averaging window ≈ 2.5 ns/node-update.
+@intrinsic
+def _lower(typingctx, x, y):
+    """``x if x < y else y``, bit for bit (the freeze: see above)."""
+
+    def codegen(context, builder, signature, args):
+        return _frozen_select(builder, "<", *args)
+
+    return types.float64(types.float64, types.float64), codegen
+
+
+@intrinsic
+def _higher(typingctx, x, y):
+    """``x if x > y else y``, bit for bit."""
+
+    def codegen(context, builder, signature, args):
+        return _frozen_select(builder, ">", *args)
+
+    return types.float64(types.float64, types.float64), codegen
+
+
 @njit(inline="always", **JIT_HOT)
 def _accumulate(i, f, vn, uc, win):
     """Averaging-window sums of node i: friction, displacement, velocity range.
@@ -159,8 +198,8 @@ def _accumulate(i, f, vn, uc, win):
     ib, facc, uacc, vmin, vmax = win
     facc[i] += f * ib[i]
     uacc[i] += uc
-    vmin[i] = vn if vn < vmin[i] else vmin[i]
-    vmax[i] = vn if vn > vmax[i] else vmax[i]
+    vmin[i] = _lower(vn, vmin[i])  # not a conditional expression: see _lower
+    vmax[i] = _higher(vn, vmax[i])
 
 
 # One sweep per static level law, each with a plain loop (stores dv) and a loop
@@ -391,8 +430,8 @@ def _kernel(
                 facc[i] += dv[i] * ib[i]
                 uacc[i] += U[i + 1]
                 vi = v[i]
-                vmin[i] = vi if vi < vmin[i] else vmin[i]
-                vmax[i] = vi if vi > vmax[i] else vmax[i]
+                vmin[i] = _lower(vi, vmin[i])
+                vmax[i] = _higher(vi, vmax[i])
         if n % check_every == 0 or n == n0 + nsteps - 1:
             for i in range(M + 1):
                 vi = v[i]

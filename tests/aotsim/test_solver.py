@@ -533,3 +533,27 @@ def test_blow_up_is_reported_with_step_and_node():
     with pytest.raises(SimulationError) as exc:
         solver.simulate(bad, u0=1e-6 * np.sin(np.arange(ch.n) * 3.0))
     assert exc.value.step is not None and exc.value.node is not None, str(exc.value)
+
+
+def test_window_range_selects_equal_the_conditional_expressions():
+    """kernels._lower / _higher (the window's running min/max, through a freeze) pick what
+    ``x if x < y else y`` / ``x if x > y else y`` pick, signed zeros, infinities, NaN included."""
+    from numba import njit
+
+    from aotsim.solver.kernels import _higher, _lower
+
+    @njit
+    def picks(x, y, lo, hi):
+        for i in range(x.size):
+            lo[i] = _lower(x[i], y[i])
+            hi[i] = _higher(x[i], y[i])
+
+    special = np.array([0.0, -0.0, 1.0, -1.0, np.inf, -np.inf, np.nan, 5e-324])
+    x, y = (a.ravel() for a in np.meshgrid(special, special))
+    lo, hi = np.empty_like(x), np.empty_like(x)
+    picks(x, y, lo, hi)
+    want_lo = np.array([a if a < b else b for a, b in zip(x, y)])
+    want_hi = np.array([a if a > b else b for a, b in zip(x, y)])
+    as_bits = np.int64
+    assert np.array_equal(lo.view(as_bits), want_lo.view(as_bits))
+    assert np.array_equal(hi.view(as_bits), want_hi.view(as_bits))
