@@ -81,7 +81,8 @@ V_BLOWUP = 1.0e3
 # Layout shared by the kernel and the numpy twin (n nodes, M = n - 1 the bit):
 #   U, Un  padded displacements, node i at U[i + 1] (U[0], U[n + 1] stay 0)
 #   v      node velocities (half steps), dv friction impulse of the step [m/s]
-#          (friction force = dv / b), fs Dahl force / LuGre z per node
+#          (friction force = dv / b; static laws write it on record steps and on a
+#          call's last step only), fs Dahl force / LuGre z per node
 #   k      link stiffness, k[i] joins nodes i and i + 1, k[M] = 0
 #   a, b   velocity update v = a·v + b·force  (damping centred)
 #   g      constant node force (weight + fluid drag of the flow); the excitation,
@@ -256,6 +257,38 @@ def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta,
             _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
 
 
+# ... and the steps outside the window whose dv is not read (neither a record nor a
+# call's last step) run a sweep that does not store dv: a store stream less (8 bytes a
+# node and its read for ownership). Separate functions, so that the loops above compile
+# as before (a third loop in the same function cost the window's loop 2-8 %).
+@njit(**JIT_HOT)
+def _bare_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0):
+    for i in range(1, M + 1):
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, False)
+
+
+@njit(**JIT_HOT)
+def _bare_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0):
+    for i in range(1, M + 1):
+        mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
+
+
+@njit(**JIT_NOALIAS)
+def _bare_stribeck_table(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0):
+    base, nt, sh, mask = table_header(tab)
+    for i in range(1, M + 1):
+        mu = table_mu(abs(v[i]), tab, base, nt, sh, mask)
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
+
+
+@njit(**JIT_HOT)
+def _bare_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0):
+    for i in range(1, M + 1):
+        mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
+        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
+
+
 @njit(**JIT_HOT)
 def _dot(x, y):
     """Σ x·y with 8 partial sums: a single running sum is one FMA latency (4 cycles)
@@ -352,9 +385,11 @@ def _kernel(
             g[tool] = g0[tool] + fe_up * fe + damp
             g[tool + 1] = g0[tool + 1] + fe_dn * fe - damp
         in_win = n >= win_start and n < win_end
-        # static sweeps accumulate the window themselves and skip dv, except on
-        # steps whose dv is read: a record (friction total) or the last step (state)
-        fused = in_win and dyn == 0 and n % rec_every != 0 and n != n0 + nsteps - 1
+        # dv is read on a record step (friction total, the window sums below) and after
+        # the call's last step (state); on other steps the static sweeps do not store it
+        # and, in the window, accumulate the window sums themselves
+        keep_dv = n % rec_every == 0 or n == n0 + nsteps - 1
+        fused = in_win and dyn == 0 and not keep_dv
         if dyn == 0:
             if hook_mode == 1:
                 _node_static(
@@ -372,7 +407,16 @@ def _kernel(
                     _level_mu(level, abs(v[0]), mu_c, mu_s, v_s, delta, tab),
                     mu0,
                 )
-            if level == LEVEL_COULOMB:
+            if not (keep_dv or in_win):
+                if level == LEVEL_COULOMB:
+                    _bare_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+                elif level == LEVEL_STRIBECK1_FAST:
+                    _bare_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0)
+                elif level == LEVEL_STRIBECK_TABLE:
+                    _bare_stribeck_table(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0)
+                else:
+                    _bare_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0)
+            elif level == LEVEL_COULOMB:
                 _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, fused, win)
             elif level == LEVEL_STRIBECK1_FAST:
                 _sweep_stribeck1_fast(
