@@ -9,9 +9,11 @@ solver runs (Coulomb; Stribeck δ = 0.5 … 2 and the twelve bundled fits' value
 δ = 1 one row among them; with the averaging window on; Dahl at α = 1 and the
 bundled Dahl fits' α ≈ 0.95; LuGre), the bare wave stencil (the floor: no
 friction, no damping), the δ ≠ 1 form used before the table (exp·log, kept here
-for the comparison) and the straightforward numpy time loop (the solver's twin).
-All on JHW-X, 9 202 nodes, single thread, each from a vibrating state (``--warmup``
-steps after the excitation starts, so stick/slip is included).
+for the comparison), the window's loop as it was before its running min/max went
+through kernels._lower/_higher (masked stores), and the straightforward numpy time
+loop (the solver's twin). All on JHW-X, 9 202 nodes, single thread, each from a
+vibrating state (``--warmup`` steps after the excitation starts, so stick/slip is
+included).
 
 The machine is shared and noisy: the floor and the kernels are timed in turns,
 round by round, on the same thread, and each is timed in **CPU time of the
@@ -37,9 +39,11 @@ from aotfit.models.fast import stribeck_mu_fast  # noqa: E402
 from aotsim.case import load_case  # noqa: E402
 from aotsim.friction import WallFriction  # noqa: E402
 from aotsim.solver.kernels import JIT_HOT, _kernel, _node_static  # noqa: E402
+from aotsim.solver.levels import JIT_NOALIAS  # noqa: E402
 from aotsim.solver.numpy_twin import _numpy_steps  # noqa: E402
 from aotsim.solver.problem import problem_from_case  # noqa: E402
 from aotsim.solver.state import _arrays  # noqa: E402
+from aotsim.solver.stribeck_table import table_header, table_mu  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASE = os.path.join(ROOT, "datasets", "wells", "jhw-x.toml")
@@ -98,6 +102,24 @@ def _exp_log_sweeps(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta,
         for i in range(1, M + 1):
             mu = stribeck_mu_fast(abs(v[i]), mu_c, mu_s, v_s, delta)
             _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
+        U, Un = Un, U
+
+
+@njit(**JIT_NOALIAS)
+def _masked_window_sweeps(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0, win, nsteps):
+    """The window's fused table loop as it was before kernels._lower/_higher: the running
+    min/max by conditional expressions, which LLVM's x86 backend turns into masked stores
+    (vmaskmovpd, slow on AMD Zen), for the comparison only: boundaries not applied."""
+    ib, facc, uacc, vmin, vmax = win
+    base, nt, sh, mask = table_header(tab)
+    for _ in range(nsteps):
+        for i in range(1, M + 1):
+            mu = table_mu(abs(v[i]), tab, base, nt, sh, mask)
+            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
+            facc[i] += f * ib[i]
+            uacc[i] += uc
+            vmin[i] = vn if vn < vmin[i] else vmin[i]
+            vmax[i] = vn if vn > vmax[i] else vmax[i]
         U, Un = Un, U
 
 
@@ -177,6 +199,19 @@ class ExpLogTimer(KernelTimer):
             sc[16],
             steps,
         )
+        return (time.thread_time() - t) / (steps * self.pb.chain.n) * 1e9
+
+
+class MaskedWindowTimer(KernelTimer):
+    """The pre-freeze window loop (:func:`_masked_window_sweeps`) on the same state."""
+
+    def run(self, steps: int) -> float:
+        st, (k, a, b, ib, _, _, bn, _, _, tab), sc = self.st, self.consts, self.sc
+        win = (ib, st.facc, st.uacc, st.vmin, st.vmax)
+        M = self.pb.chain.n - 1
+        args = (M, st.U, st.Ub, st.v, st.dv, k, a, b, st.g, bn, sc[0], tab, sc[16], win)
+        t = time.thread_time()
+        _masked_window_sweeps(*args, steps)
         return (time.thread_time() - t) / (steps * self.pb.chain.n) * 1e9
 
 
@@ -304,6 +339,12 @@ def cmd_kernel(a) -> None:
     pb14 = replace(problem_from_case(case, stribeck(1.4)), window=(0, 0))
     timers["before: delta = 1.4 by exp(delta*log)"] = ExpLogTimer(pb14, warmup=a.warmup)
     meta["before: delta = 1.4 by exp(delta*log)"] = ("stribeck", "")
+    if only is None or "window" in only:
+        c0 = list(BUNDLED_STRIBECK)[0]
+        pbw = replace(problem_from_case(case, bundled_stribeck(c0)), window=(0, 10**12))
+        label = "before: window on, bundled fit, masked stores"
+        timers[label] = MaskedWindowTimer(pbw, warmup=a.warmup)
+        meta[label] = ("window", "")
     timers["bare"] = StencilTimer(n)
     names = list(timers)
     best = dict.fromkeys(names, np.inf)
@@ -342,7 +383,11 @@ def cmd_kernel(a) -> None:
         for k in names
         if meta.get(k, ("",))[0] in ("stribeck", "bundled") and not k.startswith("before")
     ]
-    w = [best[k] / fl for k in names if meta.get(k, ("",))[0] == "window"]
+    w = [
+        best[k] / fl
+        for k in names
+        if meta.get(k, ("",))[0] == "window" and not k.startswith("before")
+    ]
     dy = [
         best[k] / fl
         for k in names
