@@ -1,7 +1,7 @@
 """The steady rule on JHW-X (issue 10): the default rule against a tight reference run.
 
     .venv/bin/python scripts/bench_steady.py [--combos all] [--ref-tol 0.001] [--ref-time 400]
-        [--out steady.json] [--reuse steady.json]
+        [--out steady.json] [--reuse steady.json] [--params demo-out/parameter_sets.json]
 
 For Coulomb (the case's μ = 0.25) and each of the twelve bundled stribeck fits
 (``bench_solver.BUNDLED_STRIBECK``, the fits ``make demo`` makes, each run with
@@ -11,6 +11,11 @@ its fluid's ``[fluids.*]`` table, as ``aotsim wob`` does), two runs:
 * the reference: the window rule (``steady_rule="window"``) with ``--ref-tol``
   and up to ``--ref-time`` simulated seconds. ``--ref-tol 1e-12 --ref-time 160``
   runs every reference to 160 s (the window rule never meets that tolerance).
+
+``--params FILE`` takes each combination's law from a parameter-set export
+instead (the latest set of each combination, as ``aotsim wob --params`` does):
+``make demo``'s ``demo-out/parameter_sets.json`` holds the models the diagnosis
+asks for (stribeck+replicate+viscous on the WBM combinations).
 
 Reported per row: ΔWOB of both, the deviation, the simulated time and the wall
 time of each, the vibration lengths. References are slow (minutes each on a
@@ -34,11 +39,12 @@ from aotsim.case import load_case  # noqa: E402
 from aotsim.solver import run  # noqa: E402
 
 
-def _one(case, combo: str, **kw) -> dict:
+def _one(case, combo: str, laws: dict | None = None, **kw) -> dict:
     if combo == "coulomb":
         c, wf = case, None
     else:
-        c, wf = case.for_fluid(combo.split("/")[1]), bundled_stribeck(combo)
+        law = laws[combo] if laws else bundled_stribeck(combo)
+        c, wf = case.for_fluid(combo.split("/")[1]), law
     t = time.perf_counter()
     r = run(c, wf, **kw)
     return {
@@ -62,8 +68,18 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--ref-time", type=float, default=400.0)
     ap.add_argument("--out", help="write the rows as JSON")
     ap.add_argument("--reuse", help="take the references from this JSON (an --out file)")
+    ap.add_argument("--params", help="laws from this parameter-set export (latest per combo)")
     a = ap.parse_args(argv)
-    combos = ["coulomb", *BUNDLED_STRIBECK] if a.combos == "all" else a.combos.split(",")
+    laws = None
+    if a.params:
+        from aotsim.friction import from_parameter_set
+        from aotsim.psets import read_sets
+
+        latest = read_sets(None, a.params).latest
+        laws = {c: from_parameter_set(s) for c, s in latest.items()}
+        print("laws: " + ", ".join(f"{c} {s['model']}" for c, s in sorted(latest.items())))
+    names = list(laws) if laws else list(BUNDLED_STRIBECK)
+    combos = ["coulomb", *names] if a.combos == "all" else a.combos.split(",")
     case = load_case(CASE)
     old = {}
     if a.reuse:
@@ -74,9 +90,14 @@ def main(argv: list[str] | None = None) -> None:
         f"{'wall s':>8s}{'ref wall':>9s}{'vib m':>7s}{'ref vib':>8s}  rule"
     )
     for combo in combos:
-        fast = _one(case, combo)
+        fast = _one(case, combo, laws)
         ref = old.get(combo) or _one(
-            case, combo, steady_rule="window", steady_tol=a.ref_tol, max_settle_time=a.ref_time
+            case,
+            combo,
+            laws,
+            steady_rule="window",
+            steady_tol=a.ref_tol,
+            max_settle_time=a.ref_time,
         )
         dev = fast["delta_wob_N"] / ref["delta_wob_N"] - 1.0
         rows.append({"combo": combo, "default": fast, "reference": ref, "deviation": dev})
