@@ -117,7 +117,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     if a.out:
         with open(a.out, "w") as fh:
-            json.dump({"ref_tol": a.ref_tol, "ref_time": a.ref_time, "rows": rows}, fh, indent=1)
+            doc = {"ref_tol": a.ref_tol, "ref_time": a.ref_time, "rows": rows}
+            json.dump(doc, fh, indent=1, default=lambda o: o.item())  # numpy scalars
 
 
 if __name__ == "__main__":
