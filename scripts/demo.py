@@ -122,7 +122,13 @@ def fit_all(logs_dir: Path, db_path: Path, seed: int, client, out: Path) -> tupl
         done[(r["combo"], kind)] = r
         if kind == "tribometer":
             model = r["refit"]["model"] if r["refit"] else "stribeck"
-            _say(f"  {r['combo']:<22} {r['verdict']:<18} -> {model}  ({r['elapsed_s']:.1f} s)")
+            top = f"ΔBIC {r['findings'][0][1]:.0f}" if r["findings"] else ""
+            if r["nuisance"]:
+                top += " (scatter)"
+            _say(
+                f"  {r['combo']:<22} {r['verdict']:<18} {top:<22} -> {model}  "
+                f"({r['elapsed_s']:.1f} s)"
+            )
     rows, chosen = [], {}
     with Database(db_path) as db:  # written here, in one order, whatever the finishing order
         for (combo, kind), r in sorted(done.items(), key=lambda kv: (kv[0][1], kv[0][0])):
