@@ -6,14 +6,15 @@
 
 ``kernel``: ns per node-update of the solver kernel for every friction law the
 solver runs (Coulomb; Stribeck δ = 0.5 … 2 and the twelve bundled fits' values,
-δ = 1 one row among them; with the averaging window on; Dahl at α = 1 and the
-bundled Dahl fits' α ≈ 0.95; LuGre), the bare wave stencil (the floor: no
-friction, no damping), the δ ≠ 1 form used before the table (exp·log, kept here
-for the comparison), the window's loop as it was before its running min/max went
-through kernels._lower/_higher (masked stores), and the straightforward numpy time
-loop (the solver's twin). All on JHW-X, 9 202 nodes, single thread, each from a
-vibrating state (``--warmup`` steps after the excitation starts, so stick/slip is
-included).
+δ = 1 one row among them; with the averaging window on; Dahl at α = 1, 0.95, 2,
+0.5 and the bundled Dahl fits' α ≈ 0.95; LuGre), the bare wave stencil (the
+floor: no friction, no damping), the δ ≠ 1 form used before the table
+(exp·log), the window's loop as it was before its running min/max went through
+kernels._lower/_higher (masked stores) and the Dahl α ≠ 1 sweep before the
+staging (one loop), all kept here for the comparison, and the straightforward
+numpy time loop (the solver's twin). All on JHW-X, 9 202 nodes, single thread,
+each from a vibrating state (``--warmup`` steps after the excitation starts, so
+stick/slip is included).
 
 The machine is shared and noisy: the floor and the kernels are timed in turns,
 round by round, on the same thread, and each is timed in **CPU time of the
@@ -25,6 +26,7 @@ floor, and the spread (lowest–highest) of the per-round ratios.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -35,11 +37,12 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
-from aotfit.models.fast import stribeck_mu_fast  # noqa: E402
+from aotfit.models.fast import fast_exp, stribeck_mu_fast  # noqa: E402
 from aotsim.case import load_case  # noqa: E402
 from aotsim.friction import WallFriction  # noqa: E402
+from aotsim.solver.dynamic_fast import fast_log_v  # noqa: E402
 from aotsim.solver.kernels import JIT_HOT, _kernel, _node_static  # noqa: E402
-from aotsim.solver.levels import JIT_NOALIAS  # noqa: E402
+from aotsim.solver.levels import JIT_NOALIAS, _mu_into  # noqa: E402
 from aotsim.solver.numpy_twin import _numpy_steps  # noqa: E402
 from aotsim.solver.problem import problem_from_case  # noqa: E402
 from aotsim.solver.state import _arrays  # noqa: E402
@@ -120,6 +123,42 @@ def _masked_window_sweeps(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0, win, ns
             uacc[i] += uc
             vmin[i] = vn if vn < vmin[i] else vmin[i]
             vmax[i] = vn if vn > vmax[i] else vmax[i]
+        U, Un = Un, U
+
+
+@njit(**dict(JIT_HOT, inline="always"))
+def _dahl_step_one_loop(force, level, il, dx, sigma0, alpha):
+    """The Dahl α ≠ 1 update of the fast sweep before the staging (for the comparison only):
+    |u|^(1−α) − (1−α)ξ and its power 1/(1−α), two fast log/exp pairs in a row."""
+    e = 1.0 - alpha
+    s = math.copysign(1.0, dx)
+    u = 1.0 - force * s * il
+    w = fast_exp(e * fast_log_v(abs(u))) - e * (abs(dx) * sigma0 * il)
+    aun = fast_exp(fast_log_v(w) * (1.0 / e))
+    aun = aun if w > 0.0 else 0.0
+    res = level * s * (1.0 - math.copysign(aun, u))
+    keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
+    return force if keep else res
+
+
+@njit(**JIT_HOT)
+def _dahl_one_loop_sweeps(
+    M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, level, mu_c, mu_s, v_s, delta, alpha, tab, nsteps
+):  # fmt: skip
+    """The Dahl α ≠ 1 sweep before the staging: levels, then one loop with the whole update
+    (the plain sweep, boundaries not applied: the same work per node)."""
+    for _ in range(nsteps):
+        _mu_into(M, v, dv, level, mu_c, mu_s, v_s, delta, tab)
+        for i in range(1, M + 1):
+            uc = U[i + 1]
+            force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
+            lev = dv[i] * nl[i]
+            z = fs[i]
+            vn = a[i] * v[i] + b[i] * (force - z)
+            fs[i] = _dahl_step_one_loop(z, lev, 1.0 / lev, dt * vn, s0n[i], alpha)
+            dv[i] = b[i] * z
+            v[i] = vn
+            Un[i + 1] = uc + dt * vn
         U, Un = Un, U
 
 
@@ -215,6 +254,21 @@ class MaskedWindowTimer(KernelTimer):
         return (time.thread_time() - t) / (steps * self.pb.chain.n) * 1e9
 
 
+class DahlOneLoopTimer(KernelTimer):
+    """The Dahl α ≠ 1 sweep before the staging on the same (warmed-up) state."""
+
+    def run(self, steps: int) -> float:
+        st, sc, ic = self.st, self.sc, self.ic
+        k, a, b, _, _, nl, _, s0n, _, tab = self.consts
+        M = self.pb.chain.n - 1
+        t = time.thread_time()
+        _dahl_one_loop_sweeps(
+            M, st.U, st.Ub, st.v, st.fs, st.dv, k, a, b, st.g, nl, s0n, sc[0], ic[0], sc[1],
+            sc[2], sc[3], sc[4], sc[5], tab, steps,
+        )  # fmt: skip
+        return (time.thread_time() - t) / (steps * self.pb.chain.n) * 1e9
+
+
 class StencilTimer:
     best = KernelTimer.best
 
@@ -236,6 +290,11 @@ BEFORE_DYNAMIC = (
     "Stribeck(delta 1.4) + Dahl alpha = 0.95",
     "Stribeck(delta 1) + Dahl alpha = 1",
     "Stribeck(delta 1.4) + LuGre",
+)
+#: Dahl α ≠ 1 rows also timed with the one-loop fast sweep before the staging
+BEFORE_STAGED = (
+    "Stribeck(delta 1.4) + Dahl alpha = 0.95",
+    f"bundled Dahl fit G105/OBM/shale (alpha {BUNDLED_DAHL['G105/OBM/shale'][2]:.3f})",
 )
 
 
@@ -273,7 +332,7 @@ def kernel_rows(case, quick: bool) -> list[tuple[str, str, WallFriction, bool]]:
             True,
         )
     )
-    for alpha in (1.0, 0.95, 2.0):
+    for alpha in (1.0, 0.95, 2.0, 0.5):
         rows.append(
             (
                 "dynamic",
@@ -335,6 +394,10 @@ def cmd_kernel(a) -> None:
             # the same law through the reference sweep (libm exp/pow, branches): before
             before = f"before: {label}, reference sweep"
             timers[before] = KernelTimer(pb, warmup=a.warmup, fast_dyn=False)
+            meta[before] = ("dynamic", "")
+        if group == "dynamic" and label in BEFORE_STAGED:
+            before = f"before: {label}, one loop"
+            timers[before] = DahlOneLoopTimer(pb, warmup=a.warmup)
             meta[before] = ("dynamic", "")
     pb14 = replace(problem_from_case(case, stribeck(1.4)), window=(0, 0))
     timers["before: delta = 1.4 by exp(delta*log)"] = ExpLogTimer(pb14, warmup=a.warmup)

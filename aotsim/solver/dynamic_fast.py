@@ -4,18 +4,26 @@ The reference updates (:func:`aotfit.models.dynamic.dahl_step`, ``lugre_step``,
 ``lugre_force``) branch on the input and call libm's ``exp``/``pow``; in the
 node loop that keeps LLVM scalar (14 ns per node-update, 42× the bare stencil).
 Here the same formulas are written with masked selects, one reciprocal of the
-level shared by every division by it, and the fast elementary functions of
-:mod:`aotfit.models.fast` (``fast_exp``: < 2e-9 relative; ``fast_log``: < 1e-9
-absolute):
+level shared by every division by it, and fast elementary functions
+(:mod:`aotfit.models.fast`'s ``fast_exp``, < 7.1e-9 relative, ``fast_log``,
+< 1e-9 absolute, and their Estrin forms here, :func:`exp_estrin`,
+:func:`log_estrin`: the same values to round-off, shorter dependency chains):
 
 * Dahl, dF/dx = σ0·|1 − F/(L·s)|^α·sgn(1 − F/(L·s)), s = sgn dx, exact over the
   step's slip dx at the step's level L: with u = 1 − F/(L·s), ξ = |dx|·σ0/L,
   α = 1: |u| → |u|·e^(−ξ); α ≠ 1: |u| → (|u|^(1−α) − (1−α)·ξ)^(1/(1−α)) (0 where
-  the base is ≤ 0, α < 1), the powers as exp((1−α)·ln|u|) and exp(ln w/(1−α));
-  F → L·s·(1 − sgn(u)·|u|). Unchanged when dx = 0, L ≤ 0 or u = 0.
-  Error against the reference: the fast exp's truncation raised to the power
-  1/(1 − α) (``tests/aotsim/test_dynamic_fast.py``: < 5e-8·max(L, |F|) for
-  α = 0.5 … 3, 2.8e-8 at α = 0.5; α = 1 and LuGre < 1e-8).
+  the base is ≤ 0, α < 1), F → L·s·(1 − sgn(u)·|u|); unchanged when dx = 0,
+  L ≤ 0 or u = 0. For α ≠ 1 (e = 1 − α) the power is taken as
+  |u_new| = |u|·(1 − t)^(1/e), t = e·ξ·|u|^(−e), i.e.
+  exp(ln|u| + ln(1 − t)/e): the error of the fast exp in |u|^(−e) then enters
+  t, scaled by t/(1 − t), not the result scaled by 1/e (20 at α = 0.95), as it
+  did in the form exp(ln(|u|^e − e·ξ)/e); 1 − t ≤ 0 (α < 1) gives |u_new| ≈ 1e-304,
+  i.e. F = L·s. The steps are separate functions (:func:`dahl_prep`,
+  :func:`dahl_one_minus_t`, :func:`dahl_ln_un`), each one node loop of the staged
+  sweep (:mod:`aotsim.solver.dynamic_sweeps`); :func:`dahl_step_fast` chains them.
+  Error against the reference (``tests/aotsim/test_dynamic_fast.py``):
+  < 1e-8·max(L, |F|) for α = 0.048 … 3 (the final exp's truncation); α = 1 and
+  LuGre < 1e-8.
 * LuGre, z → z_ss + (z − z_ss)·e^(−σ0·|dx|/L), z_ss = sgn(dx)·L/σ0; force
   σ0·z + σ1·(v − σ0·|v|·z/L) (σ1 term 0 where L ≤ 0).
 
@@ -31,7 +39,21 @@ import math
 import numpy as np
 from numba import njit
 
-from aotfit.models.fast import _f64_as_i64, _i64_as_f64, fast_exp, fast_exp_neg, fast_exp_np
+from aotfit.models.fast import (
+    _C2,
+    _C3,
+    _C4,
+    _C5,
+    _C6,
+    _C7,
+    _LOG2E,
+    _ROUND_MAGIC_BIASED,
+    _X_CLAMP,
+    _f64_as_i64,
+    _i64_as_f64,
+    fast_exp_neg,
+    fast_exp_np,
+)
 from aotfit.models.fast import fast_log_np as _log_np
 
 _TINY = 1e-300
@@ -46,6 +68,13 @@ _TWO52 = 4503599627370496.0
 __all__ = [
     "fast_log_v",
     "fast_log_v_np",
+    "exp_estrin",
+    "exp_estrin_np",
+    "log_estrin",
+    "log_estrin_np",
+    "dahl_prep",
+    "dahl_one_minus_t",
+    "dahl_ln_un",
     "dahl1_step_fast",
     "dahl_step_fast",
     "lugre_force_fast",
@@ -101,20 +130,92 @@ def dahl1_step_fast(force: float, level: float, il: float, dx: float, sigma0: fl
 
 
 @njit(**_INLINE)
+def exp_estrin(x: float) -> float:
+    """e^x, :func:`aotfit.models.fast.fast_exp`'s reduction and polynomial in Estrin's scheme.
+
+    The same clamp to [-700, 700], the same Cody-Waite reduction and the same
+    degree-7 Taylor polynomial (relative error < 7.1e-9), evaluated as
+    (1 + r + r²(c2 + c3·r)) + r⁴·((c4 + c5·r) + r²(c6 + c7·r)): three dependent
+    multiply-adds after r instead of Horner's seven, so the short node loops of
+    the staged Dahl sweep keep more nodes in flight. Differs from ``fast_exp`` by
+    round-off only (the order of the operations).
+    """
+    x = x if x > -_X_CLAMP else -_X_CLAMP
+    x = x if x < _X_CLAMP else _X_CLAMP
+    y = x * _LOG2E + _ROUND_MAGIC_BIASED
+    n = y - _ROUND_MAGIC_BIASED
+    r = (x - n * _LN2_HI) - n * _LN2_LO
+    r2 = r * r
+    q0 = (1.0 + r) + r2 * (_C2 + r * _C3)
+    q1 = (_C4 + r * _C5) + r2 * (_C6 + r * _C7)
+    return (q0 + (r2 * r2) * q1) * _i64_as_f64(_f64_as_i64(y) << 52)
+
+
+@njit(**_INLINE)
+def log_estrin(x: float) -> float:
+    """ln x, :func:`fast_log_v` with the series in u² by Estrin's scheme (round-off apart).
+
+    Absolute error < 1e-9 for x > 0 (the series' truncation, < 2e-11, and
+    round-off); x ≤ 1e-300 and NaN are treated as 1e-300.
+    """
+    x = x if x > _TINY else _TINY
+    bits = _f64_as_i64(x)
+    ef = _i64_as_f64((bits >> 52) | _TWO52_BITS) - (_TWO52 + 1023.0)
+    m = _i64_as_f64((bits & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000)  # m in [1, 2)
+    big = m > 2.0 * _SQRT_HALF
+    m = m * 0.5 if big else m
+    ef = ef + (1.0 if big else 0.0)
+    u = (m - 1.0) / (m + 1.0)
+    u2 = u * u
+    u4 = u2 * u2
+    q0 = 2.0 + u2 * (2.0 / 3.0)
+    q1 = 2.0 / 5.0 + u2 * (2.0 / 7.0)
+    q2 = 2.0 / 9.0 + u2 * (2.0 / 11.0)
+    return u * (q0 + u4 * (q1 + u4 * q2)) + ef * _LN2_HI + ef * _LN2_LO
+
+
+@njit(**_INLINE)
+def dahl_prep(force: float, level: float, il: float, dx: float, sigma0: float, e: float):
+    """Dahl α ≠ 1, stage 1: (A, B, |u|, e·ξ) with the new force A + B·|u_new| (e = 1 − α).
+
+    A = L·s, B = −L·s·sgn(u); where the force is kept (dx = 0, L ≤ 0, u = 0)
+    A = F and B = 0, so the later stages need no mask.
+    """
+    s = math.copysign(1.0, dx)
+    u = 1.0 - force * s * il
+    ls = level * s
+    keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
+    a = force if keep else ls
+    b = 0.0 if keep else -(ls * math.copysign(1.0, u))
+    return a, b, abs(u), e * (abs(dx) * sigma0 * il)
+
+
+@njit(**_INLINE)
+def dahl_one_minus_t(lnu: float, ex: float, e: float) -> float:
+    """Dahl α ≠ 1, stage 3: 1 − t, t = e·ξ·|u|^(−e), from ln|u| and e·ξ."""
+    return 1.0 - ex * exp_estrin(-e * lnu)
+
+
+@njit(**_INLINE)
+def dahl_ln_un(lnu: float, omt: float, ie: float) -> float:
+    """Dahl α ≠ 1, stage 4: ln|u_new| = ln|u| + ln(1 − t)/e (``ie`` = 1/e)."""
+    return lnu + log_estrin(omt) * ie
+
+
+@njit(**_INLINE)
 def dahl_step_fast(
     force: float, level: float, il: float, dx: float, sigma0: float, alpha: float
 ) -> float:
-    """Dahl, any α ≠ 1: the force after slip ``dx`` at level ``level`` (``il`` = 1/level)."""
+    """Dahl, any α ≠ 1: the force after slip ``dx`` at level ``level`` (``il`` = 1/level).
+
+    The stages of the sweep in one function: :func:`dahl_prep`, ln|u|,
+    :func:`dahl_one_minus_t`, :func:`dahl_ln_un`, F = A + B·e^(ln|u_new|).
+    """
     e = 1.0 - alpha
-    s = math.copysign(1.0, dx)
-    u = 1.0 - force * s * il
-    au = abs(u)
-    w = fast_exp(e * fast_log_v(au)) - e * (abs(dx) * sigma0 * il)
-    aun = fast_exp(fast_log_v(w) * (1.0 / e))
-    aun = aun if w > 0.0 else 0.0
-    res = level * s * (1.0 - math.copysign(aun, u))
-    keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
-    return force if keep else res
+    a, b, au, ex = dahl_prep(force, level, il, dx, sigma0, e)
+    lnu = log_estrin(au)
+    omt = dahl_one_minus_t(lnu, ex, e)
+    return a + b * exp_estrin(dahl_ln_un(lnu, omt, 1.0 / e))
 
 
 @njit(**_INLINE)
@@ -149,17 +250,50 @@ def dahl1_step_fast_np(force, level, il, dx, sigma0):
     return np.where(_keep(dx, level) | (u == 0.0), force, res)
 
 
+def exp_estrin_np(x):
+    """Numpy twin of :func:`exp_estrin`."""
+    x = np.minimum(np.maximum(np.asarray(x, dtype=float), -_X_CLAMP), _X_CLAMP)
+    y = np.asarray(x * _LOG2E + _ROUND_MAGIC_BIASED, dtype=float)
+    n = y - _ROUND_MAGIC_BIASED
+    r = (x - n * _LN2_HI) - n * _LN2_LO
+    r2 = r * r
+    q0 = (1.0 + r) + r2 * (_C2 + r * _C3)
+    q1 = (_C4 + r * _C5) + r2 * (_C6 + r * _C7)
+    return (q0 + (r2 * r2) * q1) * (y.view(np.int64) << 52).view(np.float64)
+
+
+def log_estrin_np(x):
+    """Numpy twin of :func:`log_estrin`."""
+    x = np.asarray(x, dtype=float)
+    x = np.where(x > _TINY, x, _TINY)
+    bits = x.view(np.int64)
+    ef = ((bits >> 52) | _TWO52_BITS).view(np.float64) - (_TWO52 + 1023.0)
+    m = ((bits & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000).view(np.float64)
+    big = m > 2.0 * _SQRT_HALF
+    m = np.where(big, m * 0.5, m)
+    ef = ef + np.where(big, 1.0, 0.0)
+    u = (m - 1.0) / (m + 1.0)
+    u2 = u * u
+    u4 = u2 * u2
+    q0 = 2.0 + u2 * (2.0 / 3.0)
+    q1 = 2.0 / 5.0 + u2 * (2.0 / 7.0)
+    q2 = 2.0 / 9.0 + u2 * (2.0 / 11.0)
+    return u * (q0 + u4 * (q1 + u4 * q2)) + ef * _LN2_HI + ef * _LN2_LO
+
+
 def dahl_step_fast_np(force, level, il, dx, sigma0, alpha: float):
-    """Numpy twin of :func:`dahl_step_fast` (node arrays)."""
+    """Numpy twin of :func:`dahl_step_fast` (node arrays), stage by stage."""
     e = 1.0 - alpha
     with np.errstate(all="ignore"):
         s = np.copysign(1.0, dx)
         u = 1.0 - force * s * il
-        au = np.abs(u)
-        w = fast_exp_np(e * _log_np(au)) - e * (np.abs(dx) * sigma0 * il)
-        aun = np.where(w > 0.0, fast_exp_np(_log_np(w) * (1.0 / e)), 0.0)
-        res = level * s * (1.0 - np.copysign(aun, u))
-    return np.where(_keep(dx, level) | (u == 0.0), force, res)
+        ls = level * s
+        keep = _keep(dx, level) | (u == 0.0)
+        a = np.where(keep, force, ls)
+        b = np.where(keep, 0.0, -(ls * np.copysign(1.0, u)))
+        lnu = log_estrin_np(np.abs(u))
+        omt = 1.0 - (e * (np.abs(dx) * sigma0 * il)) * exp_estrin_np(-e * lnu)
+        return a + b * exp_estrin_np(lnu + log_estrin_np(omt) * (1.0 / e))
 
 
 def lugre_force_fast_np(z, v, level, il, sigma0, sigma1):

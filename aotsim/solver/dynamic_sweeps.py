@@ -11,20 +11,29 @@ kernels :func:`aotfit.models.dynamic.dahl_step` / ``lugre_step`` (libm exp and
 pow, branches), one loop for every law and node. :func:`_sweep_dynamic_fast`
 (``fast=True``, the default) writes the levels of all nodes first
 (:func:`aotsim.solver.levels._mu_into`, into the impulse array ``dv``, which
-each node reads before it overwrites it), then runs one branch-free loop per
-law with the forms of :mod:`aotsim.solver.dynamic_fast`, so LLVM vectorises
-both. Node 0 (the free hook in force mode) is stepped on its own with the same
-forms, so the loops start at the constant 1.
+each node reads before it overwrites it), then runs branch-free loops with the
+forms of :mod:`aotsim.solver.dynamic_fast`, so LLVM vectorises them: one loop
+for Dahl α = 1 and one for LuGre; for Dahl α ≠ 1 five short loops
+(:func:`_sweep_dahl_staged`: the node loop, then ln|u|, 1 − t, ln|u_new|, the
+final exp), since one loop with the whole update is bound by the latency of
+its chain. Node 0 (the free hook in force mode) is stepped on its own with the
+same forms, so the loops start at the constant 1.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from aotfit.models.dynamic import dahl_step, lugre_force, lugre_step
 from aotsim.solver.dynamic_fast import (
     dahl1_step_fast,
+    dahl_ln_un,
+    dahl_one_minus_t,
+    dahl_prep,
     dahl_step_fast,
+    exp_estrin,
+    log_estrin,
     lugre_force_fast,
     lugre_step_fast,
 )
@@ -83,6 +92,50 @@ def _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, dyn, mu)
     Un[i + 1] = uc + dt * vn
 
 
+@njit(inline="always", **JIT_HOT)
+def _dahl_node_prep(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, mu, sa, su, sx):
+    """One node of the staged Dahl α ≠ 1 sweep: the stencil and :func:`dahl_prep`.
+
+    Writes v, Un, dv as :func:`_dyn_node`, A into ``fs`` (its old value, the
+    friction, is read first), B, |u| and e·ξ into the scratch rows.
+    """
+    uc = U[i + 1]
+    force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
+    lev = mu * nl[i]
+    z = fs[i]
+    vn = a[i] * v[i] + b[i] * (force - z)
+    fs[i], sa[i], su[i], sx[i] = dahl_prep(z, lev, 1.0 / lev, dt * vn, s0n[i], e)
+    dv[i] = b[i] * z
+    v[i] = vn
+    Un[i + 1] = uc + dt * vn
+
+
+@njit(**JIT_HOT)
+def _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha):
+    """Nodes 1..M with Dahl α ≠ 1, the levels in ``dv``: five short loops, not one long.
+
+    One loop with the whole update (two logs, two exps) is bound by latency:
+    its chain is too long for the core to overlap the next nodes' (15 ns per
+    node-update). Split at :func:`dahl_prep`, ln|u|, 1 − t, ln|u_new| and the
+    final exp, each loop is short enough to run at the throughput of the vector
+    units; the intermediates go through three scratch rows (L2-resident).
+    """
+    e = 1.0 - alpha
+    ie = 1.0 / e
+    w = np.empty((3, M + 1))
+    sa, su, sx = w[0], w[1], w[2]
+    for i in range(1, M + 1):
+        _dahl_node_prep(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, dv[i], sa, su, sx)
+    for i in range(1, M + 1):
+        su[i] = log_estrin(su[i])
+    for i in range(1, M + 1):
+        sx[i] = dahl_one_minus_t(su[i], sx[i], e)
+    for i in range(1, M + 1):
+        su[i] = dahl_ln_un(su[i], sx[i], ie)
+    for i in range(1, M + 1):
+        fs[i] = fs[i] + sa[i] * exp_estrin(su[i])
+
+
 @njit(**JIT_HOT)
 def _sweep_dynamic_fast(
     i0, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level, mu_c, mu_s, v_s, delta, alpha,
@@ -104,8 +157,7 @@ def _sweep_dynamic_fast(
         for i in range(1, M + 1):
             _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 1, dv[i])
     elif law == 3:
-        for i in range(1, M + 1):
-            _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 3, dv[i])
+        _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha)
     else:
         for i in range(1, M + 1):
             _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 2, dv[i])

@@ -6,14 +6,18 @@ import numpy as np
 import pytest
 
 from aotfit.models.dynamic import dahl_step, lugre_force, lugre_step
-from aotfit.models.fast import fast_log
+from aotfit.models.fast import fast_exp, fast_log
 from aotsim.solver.dynamic_fast import (
     dahl1_step_fast,
     dahl1_step_fast_np,
     dahl_step_fast,
     dahl_step_fast_np,
+    exp_estrin,
+    exp_estrin_np,
     fast_log_v,
     fast_log_v_np,
+    log_estrin,
+    log_estrin_np,
     lugre_force_fast,
     lugre_force_fast_np,
     lugre_step_fast,
@@ -31,6 +35,38 @@ def test_fast_log_v_is_fast_log_over_the_whole_range():
     assert v[0] == v[1] == v[2] == v[3]  # clamped to 1e-300
 
 
+def test_exp_estrin_over_the_whole_clamped_range():
+    x = np.concatenate(
+        [[-1e308, -800.0, -700.0, 700.0, 800.0, 1e308], np.linspace(-710, 710, 20001)]
+    )
+    v = np.array([exp_estrin(a) for a in x])
+    inside = np.abs(x) <= 700.0
+    assert np.max(np.abs(v[inside] / np.exp(x[inside]) - 1.0)) < 1e-8  # 7e-9: the Taylor truncation
+    assert v[0] == v[1] == v[2] == exp_estrin(-700.0) > 0.0  # clamped below
+    assert v[3] == v[4] == v[5] == exp_estrin(700.0) < np.inf  # clamped above
+    assert exp_estrin(np.nan) == exp_estrin(-700.0)
+    # Horner's fast_exp and the Estrin form differ by round-off only
+    h = np.array([fast_exp(a) for a in x])
+    assert np.max(np.abs(v / h - 1.0)) < 1e-15
+    assert np.max(np.abs(exp_estrin_np(x) / v - 1.0)) < 1e-15
+
+
+def test_log_estrin_over_the_whole_clamped_range():
+    x = np.concatenate(
+        [
+            [0.0, -1.0, 1e-320, 1e-300, np.nan],
+            np.logspace(-300, 308, 6081),
+            1.0 + np.logspace(-16, -1, 300),
+        ]
+    )
+    v = np.array([log_estrin(a) for a in x])
+    pos = x >= 1e-300
+    assert np.max(np.abs(v[pos] - np.log(x[pos]))) < 1e-9
+    assert v[0] == v[1] == v[2] == v[3] == v[4] == log_estrin(1e-300)  # clamped to 1e-300
+    assert np.max(np.abs(v - np.array([fast_log(a) for a in np.where(pos, x, 0.0)]))) < 1e-13
+    assert np.max(np.abs(log_estrin_np(x) - v)) < 1e-13
+
+
 def _inputs(rng, n=4000):
     level = rng.uniform(0.05, 2.0, n)
     force = level * rng.uniform(-1.5, 1.5, n)
@@ -39,7 +75,7 @@ def _inputs(rng, n=4000):
     return force, level, dx, sigma0
 
 
-@pytest.mark.parametrize("alpha", [0.5, 0.8, 0.941, 1.0, 1.5, 2.0, 3.0])
+@pytest.mark.parametrize("alpha", [0.048, 0.5, 0.8, 0.941, 0.957, 1.0, 1.5, 2.0, 3.0])
 def test_fast_dahl_matches_the_reference(rng, alpha):
     force, level, dx, sigma0 = _inputs(rng)
     # edge cases: no slip, no level, the force at the level (u = 0), a long slip
@@ -56,8 +92,8 @@ def test_fast_dahl_matches_the_reference(rng, alpha):
         fast = np.array([dahl_step_fast(*a, alpha) for a in zip(force, level, il, dx, sigma0)])
         twin = dahl_step_fast_np(force, level, il, dx, sigma0, alpha)
     scale = np.maximum(level, np.abs(force))
-    # the fast exp's truncation (< 1e-8 relative), raised to the power 1/(1 − α)
-    assert np.max(np.abs(fast - ref) / scale) < 5e-8
+    # the final exp's truncation (< 7.1e-9 relative) on |u_new| ≤ 2.5: ≈ 1e-8
+    assert np.max(np.abs(fast - ref) / scale) < 2e-8
     assert np.max(np.abs(twin - fast) / scale) < 1e-14
     assert fast[0] == 0.3 and fast[1] == 0.3 and fast[2] == 1.0
 
