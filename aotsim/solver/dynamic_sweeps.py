@@ -92,48 +92,71 @@ def _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, dyn, mu)
     Un[i + 1] = uc + dt * vn
 
 
-@njit(inline="always", **JIT_HOT)
-def _dahl_node_prep(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, mu, sa, su, sx):
-    """One node of the staged Dahl α ≠ 1 sweep: the stencil and :func:`dahl_prep`.
+#: nodes per block of the staged Dahl sweep: its scratch rows (3 x 4 KB) stay in L1
+_BLOCK = 512
 
-    Writes v, Un, dv as :func:`_dyn_node`, A into ``fs`` (its old value, the
-    friction, is read first), B, |u| and e·ξ into the scratch rows.
+
+@njit(**JIT_HOT)
+def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, sa, su, sx):
+    """Nodes j..j+n−1 of :func:`_sweep_dahl_staged` (the levels in ``dv``).
+
+    The node loop: the stencil as :func:`_dyn_node` (v, Un, dv) and
+    :func:`dahl_prep`, A into ``fs`` (its old value, the friction, read first),
+    B, |u| and e·ξ into the scratch rows; then the four loops of one elementary
+    function each, over lo..hi only: the nodes whose force changes (B ≠ 0;
+    elsewhere fs = A = F already: no contact, no slip, or F at the level).
     """
-    uc = U[i + 1]
-    force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
-    lev = mu * nl[i]
-    z = fs[i]
-    vn = a[i] * v[i] + b[i] * (force - z)
-    fs[i], sa[i], su[i], sx[i] = dahl_prep(z, lev, 1.0 / lev, dt * vn, s0n[i], e)
-    dv[i] = b[i] * z
-    v[i] = vn
-    Un[i + 1] = uc + dt * vn
+    # views from index 0: with a constant start LLVM drops numba's negative-index
+    # wrap-around and vectorises (a loop from i = j, or from lo, stays scalar)
+    Uv, Unv, kv, gv = U[j : j + n + 2], Un[j + 1 : j + n + 1], k[j - 1 : j + n], g[j : j + n]
+    vv, fv, dvv, av, bv = v[j : j + n], fs[j : j + n], dv[j : j + n], a[j : j + n], b[j : j + n]
+    nlv, s0v = nl[j : j + n], s0n[j : j + n]
+    lo, hi = n, -1
+    for i in range(n):
+        uc = Uv[i + 1]
+        force = kv[i + 1] * (Uv[i + 2] - uc) - kv[i] * (uc - Uv[i]) + gv[i]
+        lev = dvv[i] * nlv[i]
+        z = fv[i]
+        vn = av[i] * vv[i] + bv[i] * (force - z)
+        fv[i], bb, su[i], sx[i] = dahl_prep(z, lev, 1.0 / lev, dt * vn, s0v[i], e)
+        sa[i] = bb
+        dvv[i] = bv[i] * z
+        vv[i] = vn
+        Unv[i] = uc + dt * vn
+        c = i if bb != 0.0 else n
+        lo = c if c < lo else lo
+        c = i if bb != 0.0 else -1
+        hi = c if c > hi else hi
+    fa, sb, sl, sm = fv[lo : hi + 1], sa[lo : hi + 1], su[lo : hi + 1], sx[lo : hi + 1]
+    m = hi + 1 - lo
+    for i in range(m):
+        sl[i] = log_estrin(sl[i])
+    for i in range(m):
+        sm[i] = dahl_one_minus_t(sl[i], sm[i], e)
+    for i in range(m):
+        sl[i] = dahl_ln_un(sl[i], sm[i], ie)
+    for i in range(m):
+        fa[i] = fa[i] + sb[i] * exp_estrin(sl[i])
 
 
 @njit(**JIT_HOT)
 def _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha):
-    """Nodes 1..M with Dahl α ≠ 1, the levels in ``dv``: five short loops, not one long.
+    """Nodes 1..M with Dahl α ≠ 1, the levels in ``dv``: short loops, not one long.
 
     One loop with the whole update (two logs, two exps) is bound by latency:
     its chain is too long for the core to overlap the next nodes' (15 ns per
     node-update). Split at :func:`dahl_prep`, ln|u|, 1 − t, ln|u_new| and the
-    final exp, each loop is short enough to run at the throughput of the vector
-    units; the intermediates go through three scratch rows (L2-resident).
+    final exp, each loop runs near the throughput of the vector units. The
+    intermediates go through three scratch rows, block by block
+    (:func:`_dahl_block`, ``_BLOCK`` nodes), so they stay in L1: rows of the
+    whole string spill to L3 with the eleven node arrays (≈ 2 ns per node-update).
     """
     e = 1.0 - alpha
     ie = 1.0 / e
-    w = np.empty((3, M + 1))
-    sa, su, sx = w[0], w[1], w[2]
-    for i in range(1, M + 1):
-        _dahl_node_prep(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, dv[i], sa, su, sx)
-    for i in range(1, M + 1):
-        su[i] = log_estrin(su[i])
-    for i in range(1, M + 1):
-        sx[i] = dahl_one_minus_t(su[i], sx[i], e)
-    for i in range(1, M + 1):
-        su[i] = dahl_ln_un(su[i], sx[i], ie)
-    for i in range(1, M + 1):
-        fs[i] = fs[i] + sa[i] * exp_estrin(su[i])
+    w = np.empty((3, _BLOCK))
+    for j in range(1, M + 1, _BLOCK):
+        n = min(_BLOCK, M + 1 - j)
+        _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, w[0], w[1], w[2])
 
 
 @njit(**JIT_HOT)
