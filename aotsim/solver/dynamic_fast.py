@@ -27,6 +27,13 @@ level shared by every division by it, and fast elementary functions
 * LuGre, z → z_ss + (z − z_ss)·e^(−σ0·|dx|/L), z_ss = sgn(dx)·L/σ0; force
   σ0·z + σ1·(v − σ0·|v|·z/L) (σ1 term 0 where L ≤ 0).
 
+Where a law keeps its state (dx = 0, L ≤ 0, u = 0) the kept value is returned
+as ``F + 0.0``: the node loop stores the result where it read F, and a select
+between the loaded value and the new one, stored back, is turned by LLVM into a
+masked store (``vmaskmovpd``), microcoded on AMD Zen (≈ 1.3 ns per
+node-update on the staged Dahl sweep, ≈ 0.6 on the α = 1 and LuGre loops);
+the + 0.0 (which only turns −0.0 into +0.0) makes it a plain store.
+
 Each has a numpy twin (``*_np``) with the same operations in the same order:
 the solver's numpy reference uses them when the kernel does (``fast=True``), so
 the two still agree to round-off (test 9).
@@ -126,7 +133,7 @@ def dahl1_step_fast(force: float, level: float, il: float, dx: float, sigma0: fl
     un = u * fast_exp_neg(-(abs(dx) * sigma0 * il))
     res = level * s * (1.0 - un)
     keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
-    return force if keep else res
+    return (force + 0.0) if keep else res  # + 0.0: no masked store (see the module doc)
 
 
 @njit(**_INLINE)
@@ -185,7 +192,7 @@ def dahl_prep(force: float, level: float, il: float, dx: float, sigma0: float, e
     u = 1.0 - force * s * il
     ls = level * s
     keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
-    a = force if keep else ls
+    a = (force + 0.0) if keep else ls  # + 0.0: no masked store (see the module doc)
     b = 0.0 if keep else -(ls * math.copysign(1.0, u))
     return a, b, abs(u), e * (abs(dx) * sigma0 * il)
 
@@ -232,7 +239,7 @@ def lugre_step_fast(z: float, level: float, il: float, dx: float, sigma0: float)
     zss = math.copysign(level, dx) / sigma0
     zn = zss + (z - zss) * fast_exp_neg(-(sigma0 * abs(dx) * il))
     keep = (dx == 0.0) | (not level > 0.0)
-    return z if keep else zn
+    return (z + 0.0) if keep else zn  # + 0.0: no masked store (see the module doc)
 
 
 # --------------------------------------------------------------------------- numpy twins
@@ -247,7 +254,7 @@ def dahl1_step_fast_np(force, level, il, dx, sigma0):
         u = 1.0 - force * s * il
         un = u * fast_exp_np(-(np.abs(dx) * sigma0 * il))
         res = level * s * (1.0 - un)
-    return np.where(_keep(dx, level) | (u == 0.0), force, res)
+    return np.where(_keep(dx, level) | (u == 0.0), force + 0.0, res)
 
 
 def exp_estrin_np(x):
@@ -289,7 +296,7 @@ def dahl_step_fast_np(force, level, il, dx, sigma0, alpha: float):
         u = 1.0 - force * s * il
         ls = level * s
         keep = _keep(dx, level) | (u == 0.0)
-        a = np.where(keep, force, ls)
+        a = np.where(keep, force + 0.0, ls)
         b = np.where(keep, 0.0, -(ls * np.copysign(1.0, u)))
         lnu = log_estrin_np(np.abs(u))
         omt = 1.0 - (e * (np.abs(dx) * sigma0 * il)) * exp_estrin_np(-e * lnu)
@@ -308,4 +315,4 @@ def lugre_step_fast_np(z, level, il, dx, sigma0):
     with np.errstate(all="ignore"):
         zss = np.copysign(level, dx) / sigma0
         zn = zss + (z - zss) * fast_exp_np(-(sigma0 * np.abs(dx) * il))
-    return np.where(_keep(dx, level), z, zn)
+    return np.where(_keep(dx, level), z + 0.0, zn)
