@@ -10,11 +10,12 @@ solver runs (Coulomb; Stribeck δ = 0.5 … 2 and the twelve bundled fits' value
 0.5 and the bundled Dahl fits' α ≈ 0.95; LuGre), the bare wave stencil (the
 floor: no friction, no damping), the δ ≠ 1 form used before the table
 (exp·log), the window's loop as it was before its running min/max went through
-kernels._lower/_higher (masked stores) and the Dahl α ≠ 1 sweep before the
-staging (one loop), all kept here for the comparison, and the straightforward
-numpy time loop (the solver's twin). All on JHW-X, 9 202 nodes, single thread,
-each from a vibrating state (``--warmup`` steps after the excitation starts, so
-stick/slip is included).
+kernels._lower/_higher (masked stores) and the fast Dahl/LuGre sweep before the
+staging (one loop per law, the kept state stored back: a masked store), all
+kept here for the comparison, and the straightforward numpy time loop (the
+solver's twin). All on JHW-X, 9 202 nodes, single thread, each from a vibrating
+state (``--warmup`` steps after the excitation starts, so stick/slip is
+included).
 
 The machine is shared and noisy: the floor and the kernels are timed in turns,
 round by round, on the same thread, and each is timed in **CPU time of the
@@ -37,10 +38,10 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
-from aotfit.models.fast import fast_exp, stribeck_mu_fast  # noqa: E402
+from aotfit.models.fast import fast_exp, fast_exp_neg, stribeck_mu_fast  # noqa: E402
 from aotsim.case import load_case  # noqa: E402
 from aotsim.friction import WallFriction  # noqa: E402
-from aotsim.solver.dynamic_fast import fast_log_v  # noqa: E402
+from aotsim.solver.dynamic_fast import fast_log_v, lugre_force_fast  # noqa: E402
 from aotsim.solver.kernels import JIT_HOT, _kernel, _node_static  # noqa: E402
 from aotsim.solver.levels import JIT_NOALIAS, _mu_into  # noqa: E402
 from aotsim.solver.numpy_twin import _numpy_steps  # noqa: E402
@@ -126,7 +127,10 @@ def _masked_window_sweeps(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0, win, ns
         U, Un = Un, U
 
 
-@njit(**dict(JIT_HOT, inline="always"))
+_INL = dict(JIT_HOT, inline="always")
+
+
+@njit(**_INL)
 def _dahl_step_one_loop(force, level, il, dx, sigma0, alpha):
     """The Dahl α ≠ 1 update of the fast sweep before the staging (for the comparison only):
     |u|^(1−α) − (1−α)ξ and its power 1/(1−α), two fast log/exp pairs in a row."""
@@ -141,25 +145,67 @@ def _dahl_step_one_loop(force, level, il, dx, sigma0, alpha):
     return force if keep else res
 
 
+@njit(**_INL)
+def _dahl1_step_one_loop(force, level, il, dx, sigma0):
+    """Dahl α = 1 as before the + 0.0 (the kept force stored back: a masked store)."""
+    s = math.copysign(1.0, dx)
+    u = 1.0 - force * s * il
+    res = level * s * (1.0 - u * fast_exp_neg(-(abs(dx) * sigma0 * il)))
+    keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
+    return force if keep else res
+
+
+@njit(**_INL)
+def _lugre_step_one_loop(z, level, il, dx, sigma0):
+    """LuGre bristle as before the + 0.0 (the kept state stored back: a masked store)."""
+    zss = math.copysign(level, dx) / sigma0
+    zn = zss + (z - zss) * fast_exp_neg(-(sigma0 * abs(dx) * il))
+    keep = (dx == 0.0) | (not level > 0.0)
+    return z if keep else zn
+
+
 @njit(**JIT_HOT)
-def _dahl_one_loop_sweeps(
-    M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, level, mu_c, mu_s, v_s, delta, alpha, tab, nsteps
+def _dyn_one_loop_sweeps(
+    M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level, mu_c, mu_s, v_s, delta, alpha, law,
+    tab, nsteps,
 ):  # fmt: skip
-    """The Dahl α ≠ 1 sweep before the staging: levels, then one loop with the whole update
-    (the plain sweep, boundaries not applied: the same work per node)."""
+    """The fast Dahl/LuGre sweep before this round (for the comparison only): levels, then one
+    loop with the whole update per law (1 Dahl α = 1, 2 LuGre, 3 Dahl α ≠ 1), the kept state
+    stored back; the plain sweep, boundaries not applied (the same work per node)."""
     for _ in range(nsteps):
         _mu_into(M, v, dv, level, mu_c, mu_s, v_s, delta, tab)
-        for i in range(1, M + 1):
-            uc = U[i + 1]
-            force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
-            lev = dv[i] * nl[i]
-            z = fs[i]
-            vn = a[i] * v[i] + b[i] * (force - z)
-            fs[i] = _dahl_step_one_loop(z, lev, 1.0 / lev, dt * vn, s0n[i], alpha)
-            dv[i] = b[i] * z
-            v[i] = vn
-            Un[i + 1] = uc + dt * vn
+        if law == 1:
+            for i in range(1, M + 1):
+                _one_loop_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 1)
+        elif law == 2:
+            for i in range(1, M + 1):
+                _one_loop_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 2)
+        else:
+            for i in range(1, M + 1):
+                _one_loop_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 3)
         U, Un = Un, U
+
+
+@njit(**_INL)
+def _one_loop_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, law):
+    uc = U[i + 1]
+    force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
+    vo = v[i]
+    lev = dv[i] * nl[i]
+    il = 1.0 / lev
+    z = fs[i]
+    f = z if law != 2 else lugre_force_fast(z, vo, lev, il, s0n[i], s1n[i])
+    vn = a[i] * vo + b[i] * (force - f)
+    dx = dt * vn
+    if law == 1:
+        fs[i] = _dahl1_step_one_loop(z, lev, il, dx, s0n[i])
+    elif law == 3:
+        fs[i] = _dahl_step_one_loop(z, lev, il, dx, s0n[i], alpha)
+    else:
+        fs[i] = _lugre_step_one_loop(z, lev, il, dx, s0n[i])
+    dv[i] = b[i] * f
+    v[i] = vn
+    Un[i + 1] = uc + dt * vn
 
 
 class KernelTimer:
@@ -254,17 +300,18 @@ class MaskedWindowTimer(KernelTimer):
         return (time.thread_time() - t) / (steps * self.pb.chain.n) * 1e9
 
 
-class DahlOneLoopTimer(KernelTimer):
-    """The Dahl α ≠ 1 sweep before the staging on the same (warmed-up) state."""
+class OneLoopTimer(KernelTimer):
+    """The fast Dahl/LuGre sweep before this round (one loop per law) on the same state."""
 
     def run(self, steps: int) -> float:
         st, sc, ic = self.st, self.sc, self.ic
-        k, a, b, _, _, nl, _, s0n, _, tab = self.consts
+        k, a, b, _, _, nl, _, s0n, s1n, tab = self.consts
         M = self.pb.chain.n - 1
+        law = 2 if ic[1] == 2 else (1 if sc[5] == 1.0 else 3)
         t = time.thread_time()
-        _dahl_one_loop_sweeps(
-            M, st.U, st.Ub, st.v, st.fs, st.dv, k, a, b, st.g, nl, s0n, sc[0], ic[0], sc[1],
-            sc[2], sc[3], sc[4], sc[5], tab, steps,
+        _dyn_one_loop_sweeps(
+            M, st.U, st.Ub, st.v, st.fs, st.dv, k, a, b, st.g, nl, s0n, s1n, sc[0], ic[0],
+            sc[1], sc[2], sc[3], sc[4], sc[5], law, tab, steps,
         )  # fmt: skip
         return (time.thread_time() - t) / (steps * self.pb.chain.n) * 1e9
 
@@ -291,10 +338,13 @@ BEFORE_DYNAMIC = (
     "Stribeck(delta 1) + Dahl alpha = 1",
     "Stribeck(delta 1.4) + LuGre",
 )
-#: Dahl α ≠ 1 rows also timed with the one-loop fast sweep before the staging
+#: dynamic rows also timed with the fast sweep as it was before the staging (one loop per
+#: law, the kept state stored back)
 BEFORE_STAGED = (
     "Stribeck(delta 1.4) + Dahl alpha = 0.95",
     f"bundled Dahl fit G105/OBM/shale (alpha {BUNDLED_DAHL['G105/OBM/shale'][2]:.3f})",
+    "Stribeck(delta 1) + Dahl alpha = 1",
+    "Stribeck(delta 1.4) + LuGre",
 )
 
 
@@ -397,7 +447,7 @@ def cmd_kernel(a) -> None:
             meta[before] = ("dynamic", "")
         if group == "dynamic" and label in BEFORE_STAGED:
             before = f"before: {label}, one loop"
-            timers[before] = DahlOneLoopTimer(pb, warmup=a.warmup)
+            timers[before] = OneLoopTimer(pb, warmup=a.warmup)
             meta[before] = ("dynamic", "")
     pb14 = replace(problem_from_case(case, stribeck(1.4)), window=(0, 0))
     timers["before: delta = 1.4 by exp(delta*log)"] = ExpLogTimer(pb14, warmup=a.warmup)
