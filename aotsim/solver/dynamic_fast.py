@@ -14,13 +14,16 @@ level shared by every division by it, and fast elementary functions
   α = 1: |u| → |u|·e^(−ξ); α ≠ 1: |u| → (|u|^(1−α) − (1−α)·ξ)^(1/(1−α)) (0 where
   the base is ≤ 0, α < 1), F → L·s·(1 − sgn(u)·|u|); unchanged when dx = 0,
   L ≤ 0 or u = 0. For α ≠ 1 (e = 1 − α) the power is taken as
-  |u_new| = |u|·(1 − t)^(1/e), t = e·ξ·|u|^(−e), i.e.
-  exp(ln|u| + ln(1 − t)/e): the error of the fast exp in |u|^(−e) then enters
-  t, scaled by t/(1 − t), not the result scaled by 1/e (20 at α = 0.95), as it
-  did in the form exp(ln(|u|^e − e·ξ)/e); 1 − t ≤ 0 (α < 1) gives |u_new| ≈ 1e-304,
-  i.e. F = L·s. The steps are separate functions (:func:`dahl_prep`,
-  :func:`dahl_one_minus_t`, :func:`dahl_ln_un`), each one node loop of the staged
-  sweep (:mod:`aotsim.solver.dynamic_sweeps`); :func:`dahl_step_fast` chains them.
+  |u_new| = |u|·(1 − t)^(1/e), t = e·ξ·|u|^(−e), so F → L·s + (F − L·s)·(1 − t)^(1/e)
+  with |u| = |F − L·s|/L: the error of the fast exp in |u|^(−e) then enters t,
+  scaled by t/(1 − t), not the result scaled by 1/e (20 at α = 0.95), as it did
+  in the form exp(ln(|u|^e − e·ξ)/e); 1 − t ≤ 0 (α < 1) gives (1 − t)^(1/e)
+  ≈ 1e-304, i.e. F = L·s. The force is kept where F = L·s exactly (the
+  reference: where 1 − F/(L·s) rounds to 0; the two differ within an ulp of
+  L). The steps are separate functions (:func:`dahl_prep`,
+  :func:`dahl_ln_u_xi`, :func:`dahl_one_minus_t`), each a node loop of the
+  staged sweep (:mod:`aotsim.solver.dynamic_sweeps`); :func:`dahl_step_fast`
+  chains them.
   Error against the reference (``tests/aotsim/test_dynamic_fast.py``):
   < 1e-8·max(L, |F|) for α = 0.048 … 3 (the final exp's truncation); α = 1 and
   LuGre < 1e-8.
@@ -80,8 +83,8 @@ __all__ = [
     "log_estrin",
     "log_estrin_np",
     "dahl_prep",
+    "dahl_ln_u_xi",
     "dahl_one_minus_t",
-    "dahl_ln_un",
     "dahl1_step_fast",
     "dahl_step_fast",
     "lugre_force_fast",
@@ -182,47 +185,46 @@ def log_estrin(x: float) -> float:
 
 
 @njit(**_INLINE)
-def dahl_prep(force: float, level: float, il: float, dx: float, sigma0: float, e: float):
-    """Dahl α ≠ 1, stage 1: (A, B, |u|, e·ξ) with the new force A + B·|u_new| (e = 1 − α).
+def dahl_prep(force: float, level: float, dx: float):
+    """Dahl α ≠ 1, the node loop's part: (A, C) with the new force A + C·(1 − t)^(1/e).
 
-    A = L·s, B = −L·s·sgn(u); where the force is kept (dx = 0, L ≤ 0, u = 0)
-    A = F and B = 0, so the later stages need no mask.
+    A = L·s, C = F − L·s (= −L·s·u); where the force is kept (dx = 0, L ≤ 0,
+    F = L·s) A = F and C = 0, so the later stages need no mask. No division:
+    the reciprocal of the level is taken by :func:`dahl_ln_u_xi`, only where C ≠ 0
+    in the staged sweep.
     """
-    s = math.copysign(1.0, dx)
-    u = 1.0 - force * s * il
-    ls = level * s
-    keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
+    ls = level * math.copysign(1.0, dx)
+    keep = (dx == 0.0) | (not level > 0.0) | (force == ls)
     a = (force + 0.0) if keep else ls  # + 0.0: no masked store (see the module doc)
-    b = 0.0 if keep else -(ls * math.copysign(1.0, u))
-    return a, b, abs(u), e * (abs(dx) * sigma0 * il)
+    c = 0.0 if keep else force - ls
+    return a, c
+
+
+@njit(**_INLINE)
+def dahl_ln_u_xi(a: float, c: float, dx: float, sigma0: float, e: float):
+    """Dahl α ≠ 1: (ln|u|, e·ξ) from A and C, |u| = |C|/L, ξ = |dx|·σ0/L, L = |A|."""
+    il = 1.0 / abs(a)
+    return log_estrin(abs(c) * il), e * (abs(dx) * sigma0 * il)
 
 
 @njit(**_INLINE)
 def dahl_one_minus_t(lnu: float, ex: float, e: float) -> float:
-    """Dahl α ≠ 1, stage 3: 1 − t, t = e·ξ·|u|^(−e), from ln|u| and e·ξ."""
+    """Dahl α ≠ 1: 1 − t, t = e·ξ·|u|^(−e), from ln|u| and e·ξ."""
     return 1.0 - ex * exp_estrin(-e * lnu)
 
 
 @njit(**_INLINE)
-def dahl_ln_un(lnu: float, omt: float, ie: float) -> float:
-    """Dahl α ≠ 1, stage 4: ln|u_new| = ln|u| + ln(1 − t)/e (``ie`` = 1/e)."""
-    return lnu + log_estrin(omt) * ie
+def dahl_step_fast(force: float, level: float, dx: float, sigma0: float, alpha: float) -> float:
+    """Dahl, any α ≠ 1: the force after slip ``dx`` at level ``level``.
 
-
-@njit(**_INLINE)
-def dahl_step_fast(
-    force: float, level: float, il: float, dx: float, sigma0: float, alpha: float
-) -> float:
-    """Dahl, any α ≠ 1: the force after slip ``dx`` at level ``level`` (``il`` = 1/level).
-
-    The stages of the sweep in one function: :func:`dahl_prep`, ln|u|,
-    :func:`dahl_one_minus_t`, :func:`dahl_ln_un`, F = A + B·e^(ln|u_new|).
+    The stages of the sweep in one function: :func:`dahl_prep`,
+    :func:`dahl_ln_u_xi`, :func:`dahl_one_minus_t`, F = A + C·e^(ln(1 − t)/e).
     """
     e = 1.0 - alpha
-    a, b, au, ex = dahl_prep(force, level, il, dx, sigma0, e)
-    lnu = log_estrin(au)
+    a, c = dahl_prep(force, level, dx)
+    lnu, ex = dahl_ln_u_xi(a, c, dx, sigma0, e)
     omt = dahl_one_minus_t(lnu, ex, e)
-    return a + b * exp_estrin(dahl_ln_un(lnu, omt, 1.0 / e))
+    return a + c * exp_estrin(log_estrin(omt) * (1.0 / e))
 
 
 @njit(**_INLINE)
@@ -288,19 +290,18 @@ def log_estrin_np(x):
     return u * (q0 + u4 * (q1 + u4 * q2)) + ef * _LN2_HI + ef * _LN2_LO
 
 
-def dahl_step_fast_np(force, level, il, dx, sigma0, alpha: float):
+def dahl_step_fast_np(force, level, dx, sigma0, alpha: float):
     """Numpy twin of :func:`dahl_step_fast` (node arrays), stage by stage."""
     e = 1.0 - alpha
     with np.errstate(all="ignore"):
-        s = np.copysign(1.0, dx)
-        u = 1.0 - force * s * il
-        ls = level * s
-        keep = _keep(dx, level) | (u == 0.0)
+        ls = level * np.copysign(1.0, dx)
+        keep = _keep(dx, level) | (force == ls)
         a = np.where(keep, force + 0.0, ls)
-        b = np.where(keep, 0.0, -(ls * np.copysign(1.0, u)))
-        lnu = log_estrin_np(np.abs(u))
+        c = np.where(keep, 0.0, force - ls)
+        il = 1.0 / np.abs(a)
+        lnu = log_estrin_np(np.abs(c) * il)
         omt = 1.0 - (e * (np.abs(dx) * sigma0 * il)) * exp_estrin_np(-e * lnu)
-        return a + b * exp_estrin_np(lnu + log_estrin_np(omt) * (1.0 / e))
+        return a + c * exp_estrin_np(log_estrin_np(omt) * (1.0 / e))
 
 
 def lugre_force_fast_np(z, v, level, il, sigma0, sigma1):

@@ -13,11 +13,12 @@ pow, branches), one loop for every law and node. :func:`_sweep_dynamic_fast`
 (:func:`aotsim.solver.levels._mu_into`, into the impulse array ``dv``, which
 each node reads before it overwrites it), then runs branch-free loops with the
 forms of :mod:`aotsim.solver.dynamic_fast`, so LLVM vectorises them: one loop
-for Dahl α = 1 and one for LuGre; for Dahl α ≠ 1 five short loops
-(:func:`_sweep_dahl_staged`: the node loop, then ln|u|, 1 − t, ln|u_new|, the
-final exp), since one loop with the whole update is bound by the latency of
-its chain. Node 0 (the free hook in force mode) is stepped on its own with the
-same forms, so the loops start at the constant 1.
+for Dahl α = 1 and one for LuGre; for Dahl α ≠ 1 five short loops per block
+of nodes (:func:`_sweep_dahl_staged`: the node loop, then ln|u| and e·ξ,
+1 − t, ln(1 − t)/e, the final exp, these four only where the force changes),
+since one loop with the whole update is bound by the latency of its chain.
+Node 0 (the free hook in force mode) is stepped on its own with the same
+forms, so the loops start at the constant 1.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from numba import njit
 from aotfit.models.dynamic import dahl_step, lugre_force, lugre_step
 from aotsim.solver.dynamic_fast import (
     dahl1_step_fast,
-    dahl_ln_un,
+    dahl_ln_u_xi,
     dahl_one_minus_t,
     dahl_prep,
     dahl_step_fast,
@@ -84,7 +85,7 @@ def _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, dyn, mu)
     if dyn == 1:
         fs[i] = dahl1_step_fast(z, lev, il, dx, s0n[i])
     elif dyn == 3:
-        fs[i] = dahl_step_fast(z, lev, il, dx, s0n[i], alpha)
+        fs[i] = dahl_step_fast(z, lev, dx, s0n[i], alpha)
     else:
         fs[i] = lugre_step_fast(z, lev, il, dx, s0n[i])
     dv[i] = b[i] * f
@@ -92,51 +93,51 @@ def _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, dyn, mu)
     Un[i + 1] = uc + dt * vn
 
 
-#: nodes per block of the staged Dahl sweep: its scratch rows (3 x 4 KB) stay in L1
+#: nodes per block of the staged Dahl sweep (by measurement: 256 … 1024 alike)
 _BLOCK = 512
 
 
 @njit(**JIT_HOT)
-def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, sa, su, sx):
+def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, sc, su, sx):
     """Nodes j..j+n−1 of :func:`_sweep_dahl_staged` (the levels in ``dv``).
 
     The node loop: the stencil as :func:`_dyn_node` (v, Un, dv) and
-    :func:`dahl_prep`, A into ``fs`` (its old value, the friction, read first),
-    B, |u| and e·ξ into the scratch rows; then the four loops of one elementary
-    function each, over lo..hi only: the nodes whose force changes (B ≠ 0;
-    elsewhere fs = A = F already: no contact, no slip, or F at the level).
+    :func:`dahl_prep`, A into ``fs`` (its old value, the friction, read first)
+    and C into ``sc``; then four loops over lo..hi only, the nodes whose force
+    changes (C ≠ 0; elsewhere fs = A = F already: no contact, no slip, or F at
+    the level): ln|u| and e·ξ (:func:`dahl_ln_u_xi`), 1 − t, ln(1 − t)/e and
+    F = A + C·e^(ln(1 − t)/e).
     """
     # views from index 0: with a constant start LLVM drops numba's negative-index
     # wrap-around and vectorises (a loop from i = j, or from lo, stays scalar)
     Uv, Unv, kv, gv = U[j : j + n + 2], Un[j + 1 : j + n + 1], k[j - 1 : j + n], g[j : j + n]
     vv, fv, dvv, av, bv = v[j : j + n], fs[j : j + n], dv[j : j + n], a[j : j + n], b[j : j + n]
-    nlv, s0v = nl[j : j + n], s0n[j : j + n]
+    nlv = nl[j : j + n]
     lo, hi = n, -1
     for i in range(n):
         uc = Uv[i + 1]
         force = kv[i + 1] * (Uv[i + 2] - uc) - kv[i] * (uc - Uv[i]) + gv[i]
-        lev = dvv[i] * nlv[i]
         z = fv[i]
         vn = av[i] * vv[i] + bv[i] * (force - z)
-        fv[i], bb, su[i], sx[i] = dahl_prep(z, lev, 1.0 / lev, dt * vn, s0v[i], e)
-        sa[i] = bb
+        fv[i], c = dahl_prep(z, dvv[i] * nlv[i], dt * vn)
+        sc[i] = c
         dvv[i] = bv[i] * z
         vv[i] = vn
         Unv[i] = uc + dt * vn
-        c = i if bb != 0.0 else n
-        lo = c if c < lo else lo
-        c = i if bb != 0.0 else -1
-        hi = c if c > hi else hi
-    fa, sb, sl, sm = fv[lo : hi + 1], sa[lo : hi + 1], su[lo : hi + 1], sx[lo : hi + 1]
-    m = hi + 1 - lo
-    for i in range(m):
-        sl[i] = log_estrin(sl[i])
-    for i in range(m):
-        sm[i] = dahl_one_minus_t(sl[i], sm[i], e)
-    for i in range(m):
-        sl[i] = dahl_ln_un(sl[i], sm[i], ie)
-    for i in range(m):
-        fa[i] = fa[i] + sb[i] * exp_estrin(sl[i])
+        m = i if c != 0.0 else n
+        lo = m if m < lo else lo
+        m = i if c != 0.0 else -1
+        hi = m if m > hi else hi
+    fa, ca, la, xa = fs[j + lo : j + hi + 1], sc[lo : hi + 1], su[lo : hi + 1], sx[lo : hi + 1]
+    va, s0a = v[j + lo : j + hi + 1], s0n[j + lo : j + hi + 1]
+    for i in range(hi + 1 - lo):
+        la[i], xa[i] = dahl_ln_u_xi(fa[i], ca[i], dt * va[i], s0a[i], e)
+    for i in range(hi + 1 - lo):
+        xa[i] = dahl_one_minus_t(la[i], xa[i], e)
+    for i in range(hi + 1 - lo):
+        la[i] = log_estrin(xa[i]) * ie
+    for i in range(hi + 1 - lo):
+        fa[i] = fa[i] + ca[i] * exp_estrin(la[i])
 
 
 @njit(**JIT_HOT)
@@ -145,11 +146,12 @@ def _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha):
 
     One loop with the whole update (two logs, two exps) is bound by latency:
     its chain is too long for the core to overlap the next nodes' (15 ns per
-    node-update). Split at :func:`dahl_prep`, ln|u|, 1 − t, ln|u_new| and the
-    final exp, each loop runs near the throughput of the vector units. The
-    intermediates go through three scratch rows, block by block
-    (:func:`_dahl_block`, ``_BLOCK`` nodes), so they stay in L1: rows of the
-    whole string spill to L3 with the eleven node arrays (≈ 2 ns per node-update).
+    node-update). Split at :func:`dahl_prep`, ln|u|, 1 − t, ln(1 − t) and the
+    final exp, each loop runs near the throughput of the vector units, and the
+    four function loops run only over the nodes whose force changes, block by
+    block (:func:`_dahl_block`, ``_BLOCK`` nodes; on JHW-X the vertical top,
+    no normal force, and the stuck or saturated stretches drop out). The
+    intermediates go through three scratch rows of a block (12 KB).
     """
     e = 1.0 - alpha
     ie = 1.0 / e

@@ -148,7 +148,7 @@ def _numpy_steps(
             elif alpha == 1.0:
                 fs[sl] = dahl1_step_fast_np(z, lev, il, dx, s0n[sl])
             else:
-                fs[sl] = dahl_step_fast_np(z, lev, il, dx, s0n[sl], alpha)
+                fs[sl] = dahl_step_fast_np(z, lev, dx, s0n[sl], alpha)
             dv[sl] = b[sl] * f
         else:
             lev = mu * nl[sl]

@@ -90,8 +90,8 @@ def test_fast_dahl_matches_the_reference(rng, alpha):
         fast = np.array([dahl1_step_fast(*a) for a in zip(force, level, il, dx, sigma0)])
         twin = dahl1_step_fast_np(force, level, il, dx, sigma0)
     else:
-        fast = np.array([dahl_step_fast(*a, alpha) for a in zip(force, level, il, dx, sigma0)])
-        twin = dahl_step_fast_np(force, level, il, dx, sigma0, alpha)
+        fast = np.array([dahl_step_fast(*a, alpha) for a in zip(force, level, dx, sigma0)])
+        twin = dahl_step_fast_np(force, level, dx, sigma0, alpha)
     scale = np.maximum(level, np.abs(force))
     # the final exp's truncation (< 7.1e-9 relative) on |u_new| ≤ 2.5: ≈ 1e-8
     assert np.max(np.abs(fast - ref) / scale) < 2e-8
@@ -146,9 +146,7 @@ def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
     force = k[sl] * (U[3 : M + 3] - uc) - k[0:M] * (uc - U[1 : M + 1]) + g[sl]
     lev = mu[sl] * nl[sl]
     vn = a[sl] * v[sl] + b[sl] * (force - fs[sl])
-    with np.errstate(divide="ignore"):
-        il = 1.0 / lev
-    want_fs = dahl_step_fast_np(fs[sl], lev, il, dt * vn, s0n[sl], alpha)
+    want_fs = dahl_step_fast_np(fs[sl], lev, dt * vn, s0n[sl], alpha)
     want_dv = b[sl] * fs[sl]
     want_un = uc + dt * vn
     dv = mu.copy()  # the levels, as _mu_into leaves them
