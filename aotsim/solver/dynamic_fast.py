@@ -85,6 +85,7 @@ __all__ = [
     "dahl_prep",
     "dahl_ln_u_xi",
     "dahl_one_minus_t",
+    "dahl1_finish",
     "dahl1_step_fast",
     "dahl_step_fast",
     "lugre_force_fast",
@@ -129,14 +130,20 @@ fast_log_v_np = _log_np
 
 
 @njit(**_INLINE)
-def dahl1_step_fast(force: float, level: float, il: float, dx: float, sigma0: float) -> float:
-    """Dahl, α = 1: the force after slip ``dx`` at level ``level`` (``il`` = 1/level)."""
-    s = math.copysign(1.0, dx)
-    u = 1.0 - force * s * il
-    un = u * fast_exp_neg(-(abs(dx) * sigma0 * il))
-    res = level * s * (1.0 - un)
-    keep = (dx == 0.0) | (not level > 0.0) | (u == 0.0)
-    return (force + 0.0) if keep else res  # + 0.0: no masked store (see the module doc)
+def dahl1_finish(a: float, c: float, dx: float, sigma0: float) -> float:
+    """Dahl α = 1 from :func:`dahl_prep`'s (A, C): F = A + C·e^(−ξ), ξ = |dx|·σ0/|A|."""
+    return a + c * fast_exp_neg(-(abs(dx) * sigma0 * (1.0 / abs(a))))
+
+
+@njit(**_INLINE)
+def dahl1_step_fast(force: float, level: float, dx: float, sigma0: float) -> float:
+    """Dahl, α = 1: the force after slip ``dx`` at level ``level``.
+
+    F → L·s·(1 − u·e^(−ξ)) = L·s + (F − L·s)·e^(−ξ): :func:`dahl_prep` and
+    :func:`dahl1_finish` (the staged sweep's node loop and its one function loop).
+    """
+    a, c = dahl_prep(force, level, dx)
+    return dahl1_finish(a, c, dx, sigma0)
 
 
 @njit(**_INLINE)
@@ -249,14 +256,14 @@ def _keep(dx, level):
     return (dx == 0.0) | ~(level > 0.0)
 
 
-def dahl1_step_fast_np(force, level, il, dx, sigma0):
+def dahl1_step_fast_np(force, level, dx, sigma0):
     """Numpy twin of :func:`dahl1_step_fast` (node arrays)."""
     with np.errstate(all="ignore"):
-        s = np.copysign(1.0, dx)
-        u = 1.0 - force * s * il
-        un = u * fast_exp_np(-(np.abs(dx) * sigma0 * il))
-        res = level * s * (1.0 - un)
-    return np.where(_keep(dx, level) | (u == 0.0), force + 0.0, res)
+        ls = level * np.copysign(1.0, dx)
+        keep = _keep(dx, level) | (force == ls)
+        a = np.where(keep, force + 0.0, ls)
+        c = np.where(keep, 0.0, force - ls)
+        return a + c * fast_exp_np(-(np.abs(dx) * sigma0 * (1.0 / np.abs(a))))
 
 
 def exp_estrin_np(x):

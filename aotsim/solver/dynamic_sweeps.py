@@ -13,10 +13,10 @@ pow, branches), one loop for every law and node. :func:`_sweep_dynamic_fast`
 (:func:`aotsim.solver.levels._mu_into`, into the impulse array ``dv``, which
 each node reads before it overwrites it), then runs branch-free loops with the
 forms of :mod:`aotsim.solver.dynamic_fast`, so LLVM vectorises them: one loop
-for Dahl α = 1 and one for LuGre; for Dahl α ≠ 1 five short loops per block
-of nodes (:func:`_sweep_dahl_staged`: the node loop, then ln|u| and e·ξ,
-1 − t, ln(1 − t)/e, the final exp, these four only where the force changes),
-since one loop with the whole update is bound by the latency of its chain.
+for LuGre; for Dahl, block by block of nodes (:func:`_sweep_dahl_staged`), the
+node loop, then only where the force changes one loop (α = 1: the exp) or four
+(α ≠ 1: ln|u| and e·ξ, 1 − t, ln(1 − t)/e, the final exp: one loop with the
+whole update is bound by the latency of its chain).
 Node 0 (the free hook in force mode) is stepped on its own with the same
 forms, so the loops start at the constant 1.
 """
@@ -28,6 +28,7 @@ from numba import njit
 
 from aotfit.models.dynamic import dahl_step, lugre_force, lugre_step
 from aotsim.solver.dynamic_fast import (
+    dahl1_finish,
     dahl1_step_fast,
     dahl_ln_u_xi,
     dahl_one_minus_t,
@@ -83,7 +84,7 @@ def _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, dyn, mu)
     vn = a[i] * vo + b[i] * (force - f)
     dx = dt * vn
     if dyn == 1:
-        fs[i] = dahl1_step_fast(z, lev, il, dx, s0n[i])
+        fs[i] = dahl1_step_fast(z, lev, dx, s0n[i])
     elif dyn == 3:
         fs[i] = dahl_step_fast(z, lev, dx, s0n[i], alpha)
     else:
@@ -98,7 +99,7 @@ _BLOCK = 512
 
 
 @njit(**JIT_HOT)
-def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, sc, su, sx):
+def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, one, sc, su, sx):
     """Nodes j..j+n−1 of :func:`_sweep_dahl_staged` (the levels in ``dv``).
 
     The node loop: the stencil as :func:`_dyn_node` (v, Un, dv) and
@@ -106,7 +107,8 @@ def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, sc, su, 
     and C into ``sc``; then four loops over lo..hi only, the nodes whose force
     changes (C ≠ 0; elsewhere fs = A = F already: no contact, no slip, or F at
     the level): ln|u| and e·ξ (:func:`dahl_ln_u_xi`), 1 − t, ln(1 − t)/e and
-    F = A + C·e^(ln(1 − t)/e).
+    F = A + C·e^(ln(1 − t)/e); for α = 1 (``one``) one loop, F = A + C·e^(−ξ)
+    (:func:`dahl1_finish`).
     """
     # views from index 0: with a constant start LLVM drops numba's negative-index
     # wrap-around and vectorises (a loop from i = j, or from lo, stays scalar)
@@ -130,6 +132,10 @@ def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, sc, su, 
         hi = m if m > hi else hi
     fa, ca, la, xa = fs[j + lo : j + hi + 1], sc[lo : hi + 1], su[lo : hi + 1], sx[lo : hi + 1]
     va, s0a = v[j + lo : j + hi + 1], s0n[j + lo : j + hi + 1]
+    if one:
+        for i in range(hi + 1 - lo):
+            fa[i] = dahl1_finish(fa[i], ca[i], dt * va[i], s0a[i])
+        return
     for i in range(hi + 1 - lo):
         la[i], xa[i] = dahl_ln_u_xi(fa[i], ca[i], dt * va[i], s0a[i], e)
     for i in range(hi + 1 - lo):
@@ -142,23 +148,25 @@ def _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, sc, su, 
 
 @njit(**JIT_HOT)
 def _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha):
-    """Nodes 1..M with Dahl α ≠ 1, the levels in ``dv``: short loops, not one long.
+    """Nodes 1..M with Dahl, the levels in ``dv``: short loops, not one long.
 
-    One loop with the whole update (two logs, two exps) is bound by latency:
+    α ≠ 1: one loop with the whole update (two logs, two exps) is bound by latency:
     its chain is too long for the core to overlap the next nodes' (15 ns per
     node-update). Split at :func:`dahl_prep`, ln|u|, 1 − t, ln(1 − t) and the
     final exp, each loop runs near the throughput of the vector units, and the
     four function loops run only over the nodes whose force changes, block by
     block (:func:`_dahl_block`, ``_BLOCK`` nodes; on JHW-X the vertical top,
     no normal force, and the stuck or saturated stretches drop out). The
-    intermediates go through three scratch rows of a block (12 KB).
+    intermediates go through three scratch rows of a block (12 KB). α = 1: the
+    node loop and one loop with the exp, over the changing nodes only.
     """
+    one = alpha == 1.0
     e = 1.0 - alpha
-    ie = 1.0 / e
+    ie = 1.0 / e if not one else 0.0
     w = np.empty((3, _BLOCK))
     for j in range(1, M + 1, _BLOCK):
         n = min(_BLOCK, M + 1 - j)
-        _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, w[0], w[1], w[2])
+        _dahl_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, e, ie, one, w[0], w[1], w[2])
 
 
 @njit(**JIT_HOT)
@@ -178,10 +186,7 @@ def _sweep_dynamic_fast(
         else:
             _dyn_node(0, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 2, mu_hook)
     # separate loops (the law a literal in each), each from the constant index 1
-    if law == 1:
-        for i in range(1, M + 1):
-            _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 1, dv[i])
-    elif law == 3:
+    if law == 1 or law == 3:
         _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha)
     else:
         for i in range(1, M + 1):

@@ -146,7 +146,7 @@ def _numpy_steps(
             if dyn == 2:
                 fs[sl] = lugre_step_fast_np(z, lev, il, dx, s0n[sl])
             elif alpha == 1.0:
-                fs[sl] = dahl1_step_fast_np(z, lev, il, dx, s0n[sl])
+                fs[sl] = dahl1_step_fast_np(z, lev, dx, s0n[sl])
             else:
                 fs[sl] = dahl_step_fast_np(z, lev, dx, s0n[sl], alpha)
             dv[sl] = b[sl] * f

@@ -84,11 +84,9 @@ def test_fast_dahl_matches_the_reference(rng, alpha):
     level[:4] = [1.0, 0.0, 1.0, 1.0]
     dx[:4] = [0.0, 1e-4, 1e-4, 1.0]
     ref = np.array([dahl_step(*a, alpha) for a in zip(force, level, dx, sigma0)])
-    with np.errstate(divide="ignore"):
-        il = 1.0 / level
     if alpha == 1.0:
-        fast = np.array([dahl1_step_fast(*a) for a in zip(force, level, il, dx, sigma0)])
-        twin = dahl1_step_fast_np(force, level, il, dx, sigma0)
+        fast = np.array([dahl1_step_fast(*a) for a in zip(force, level, dx, sigma0)])
+        twin = dahl1_step_fast_np(force, level, dx, sigma0)
     else:
         fast = np.array([dahl_step_fast(*a, alpha) for a in zip(force, level, dx, sigma0)])
         twin = dahl_step_fast_np(force, level, dx, sigma0, alpha)
@@ -120,7 +118,7 @@ def test_fast_lugre_matches_the_reference(rng):
     assert np.max(np.abs(lugre_force_fast_np(z, v, level, il, sigma0, s1) - ff) / fs) < 1e-14
 
 
-@pytest.mark.parametrize("alpha", [0.5, 0.941, 2.0])
+@pytest.mark.parametrize("alpha", [0.5, 0.941, 1.0, 2.0])
 def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
     # the blocked, range-limited sweep against the same step on whole node arrays:
     # three blocks (the last partial), no contact over the first block and a half,
@@ -146,7 +144,10 @@ def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
     force = k[sl] * (U[3 : M + 3] - uc) - k[0:M] * (uc - U[1 : M + 1]) + g[sl]
     lev = mu[sl] * nl[sl]
     vn = a[sl] * v[sl] + b[sl] * (force - fs[sl])
-    want_fs = dahl_step_fast_np(fs[sl], lev, dt * vn, s0n[sl], alpha)
+    if alpha == 1.0:
+        want_fs = dahl1_step_fast_np(fs[sl], lev, dt * vn, s0n[sl])
+    else:
+        want_fs = dahl_step_fast_np(fs[sl], lev, dt * vn, s0n[sl], alpha)
     want_dv = b[sl] * fs[sl]
     want_un = uc + dt * vn
     dv = mu.copy()  # the levels, as _mu_into leaves them
