@@ -12,11 +12,11 @@ pow, branches), one loop for every law and node. :func:`_sweep_dynamic_fast`
 (``fast=True``, the default) writes the levels of all nodes first
 (:func:`aotsim.solver.levels._mu_into`, into the impulse array ``dv``, which
 each node reads before it overwrites it), then runs branch-free loops with the
-forms of :mod:`aotsim.solver.dynamic_fast`, so LLVM vectorises them: one loop
-for LuGre; for Dahl, block by block of nodes (:func:`_sweep_dahl_staged`), the
-node loop, then only where the force changes one loop (α = 1: the exp) or four
-(α ≠ 1: ln|u| and e·ξ, 1 − t, ln(1 − t)/e, the final exp: one loop with the
-whole update is bound by the latency of its chain).
+forms of :mod:`aotsim.solver.dynamic_fast`, so LLVM vectorises them, block by
+block of nodes: the node loop, then only where the state changes one loop
+(LuGre, :func:`_sweep_lugre_staged`; Dahl α = 1: the exp) or four (Dahl α ≠ 1,
+:func:`_sweep_dahl_staged`: ln|u| and e·ξ, 1 − t, ln(1 − t)/e, the final exp;
+one loop with the whole update is bound by the latency of its chain).
 Node 0 (the free hook in force mode) is stepped on its own with the same
 forms, so the loops start at the constant 1.
 """
@@ -170,6 +170,52 @@ def _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha):
 
 
 @njit(**JIT_HOT)
+def _lugre_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, sl):
+    """Nodes j..j+n−1 of :func:`_sweep_lugre_staged` (the levels in ``dv``).
+
+    The node loop: the stencil with the LuGre force (:func:`lugre_force_fast`),
+    v, Un, dv, the level into ``sl``; z is left in ``fs``. Then one loop over
+    lo..hi only, the nodes whose bristle moves (dx ≠ 0, L > 0), with
+    :func:`lugre_step_fast` (views from index 0, as in :func:`_dahl_block`).
+    """
+    Uv, Unv, kv, gv = U[j : j + n + 2], Un[j + 1 : j + n + 1], k[j - 1 : j + n], g[j : j + n]
+    vv, fv, dvv, av, bv = v[j : j + n], fs[j : j + n], dv[j : j + n], a[j : j + n], b[j : j + n]
+    nlv, s0v, s1v = nl[j : j + n], s0n[j : j + n], s1n[j : j + n]
+    lo, hi = n, -1
+    for i in range(n):
+        uc = Uv[i + 1]
+        force = kv[i + 1] * (Uv[i + 2] - uc) - kv[i] * (uc - Uv[i]) + gv[i]
+        vo = vv[i]
+        lev = dvv[i] * nlv[i]
+        f = lugre_force_fast(fv[i], vo, lev, 1.0 / lev, s0v[i], s1v[i])
+        vn = av[i] * vo + bv[i] * (force - f)
+        sl[i] = lev
+        dvv[i] = bv[i] * f
+        vv[i] = vn
+        Unv[i] = uc + dt * vn
+        moves = (dt * vn != 0.0) & (lev > 0.0)
+        m = i if moves else n
+        lo = m if m < lo else lo
+        m = i if moves else -1
+        hi = m if m > hi else hi
+    za, la = fs[j + lo : j + hi + 1], sl[lo : hi + 1]
+    va, s0a = v[j + lo : j + hi + 1], s0n[j + lo : j + hi + 1]
+    for i in range(hi + 1 - lo):
+        lev = la[i]
+        za[i] = lugre_step_fast(za[i], lev, 1.0 / lev, dt * va[i], s0a[i])
+
+
+@njit(**JIT_HOT)
+def _sweep_lugre_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt):
+    """Nodes 1..M with LuGre, the levels in ``dv``: the node loop, then the bristle update
+    (two divisions and an exp) only where it moves, block by block (``_BLOCK`` nodes)."""
+    w = np.empty(_BLOCK)
+    for j in range(1, M + 1, _BLOCK):
+        n = min(_BLOCK, M + 1 - j)
+        _lugre_block(j, n, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, w)
+
+
+@njit(**JIT_HOT)
 def _sweep_dynamic_fast(
     i0, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level, mu_c, mu_s, v_s, delta, alpha,
     dyn, tab,
@@ -185,9 +231,7 @@ def _sweep_dynamic_fast(
             _dyn_node(0, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 3, mu_hook)
         else:
             _dyn_node(0, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 2, mu_hook)
-    # separate loops (the law a literal in each), each from the constant index 1
     if law == 1 or law == 3:
         _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha)
     else:
-        for i in range(1, M + 1):
-            _dyn_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 2, dv[i])
+        _sweep_lugre_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt)

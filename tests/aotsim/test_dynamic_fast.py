@@ -7,7 +7,7 @@ import pytest
 
 from aotfit.models.dynamic import dahl_step, lugre_force, lugre_step
 from aotfit.models.fast import fast_exp, fast_log
-from aotsim.solver.dynamic_sweeps import _sweep_dahl_staged
+from aotsim.solver.dynamic_sweeps import _sweep_dahl_staged, _sweep_lugre_staged
 from aotsim.solver.dynamic_fast import (
     dahl1_step_fast,
     dahl1_step_fast_np,
@@ -157,4 +157,45 @@ def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
     assert np.array_equal(fs[1:800], want_fs[:799])  # no contact: the force kept
     assert np.max(np.abs(v[sl] - vn)) <= 1e-15 * np.max(np.abs(vn))
     assert np.max(np.abs(dv[sl] - want_dv)) <= 1e-15 * np.max(np.abs(want_dv))
+    assert np.max(np.abs(Un[2 : M + 2] - want_un)) <= 1e-15 * np.max(np.abs(want_un))
+
+
+def test_staged_lugre_sweep_equals_the_node_arrays_form(rng):
+    # as the Dahl test: three blocks, no contact over the first one and a half, no slip
+    # on a few nodes; the bristle z = F/σ0 scale
+    M = 1300
+    U = rng.normal(0.0, 1e-3, M + 3)
+    Un = U.copy()
+    v = rng.normal(0.0, 0.05, M + 1)
+    k = rng.uniform(1e6, 1e7, M + 1)
+    k[M] = 0.0
+    a = rng.uniform(0.9, 1.0, M + 1)
+    b = rng.uniform(1e-7, 1e-5, M + 1)
+    g = rng.normal(0.0, 100.0, M + 1)
+    nl = rng.uniform(50.0, 500.0, M + 1)
+    nl[1:800] = 0.0
+    a[1000:1010] = b[1000:1010] = v[1000:1010] = 0.0
+    mu = rng.uniform(0.2, 0.3, M + 1)
+    s0n = 10.0 ** rng.uniform(4.0, 6.0, M + 1)
+    s1n = 10.0 ** rng.uniform(-2.0, 1.0, M + 1)
+    fs = mu * nl * rng.uniform(-1.2, 1.2, M + 1) / s0n
+    dt = 1.25e-4
+    sl = slice(1, M + 1)
+    uc = U[2 : M + 2]
+    force = k[sl] * (U[3 : M + 3] - uc) - k[0:M] * (uc - U[1 : M + 1]) + g[sl]
+    lev = mu[sl] * nl[sl]
+    with np.errstate(divide="ignore"):
+        il = 1.0 / lev
+    f = lugre_force_fast_np(fs[sl], v[sl], lev, il, s0n[sl], s1n[sl])
+    vn = a[sl] * v[sl] + b[sl] * (force - f)
+    want_z = lugre_step_fast_np(fs[sl], lev, il, dt * vn, s0n[sl])
+    want_dv = b[sl] * f
+    want_un = uc + dt * vn
+    dv = mu.copy()
+    _sweep_lugre_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt)
+    zs = np.maximum(lev / s0n[sl], np.abs(want_z))
+    assert np.max(np.abs(fs[sl] - want_z) / np.maximum(zs, 1e-300)) < 1e-12
+    assert np.array_equal(fs[1:800], want_z[:799])  # no contact: the bristle kept
+    assert np.max(np.abs(v[sl] - vn)) <= 1e-15 * np.max(np.abs(vn))
+    assert np.max(np.abs(dv[sl] - want_dv)) <= 1e-14 * np.max(np.abs(want_dv))
     assert np.max(np.abs(Un[2 : M + 2] - want_un)) <= 1e-15 * np.max(np.abs(want_un))
