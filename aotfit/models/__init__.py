@@ -5,6 +5,7 @@
 'stribeck+viscous'
 """
 
+from aotfit.models import _stale_cache  # noqa: F401  (first: before any kernel loads)
 from aotfit.models.base import ParamSpec, Term
 from aotfit.models.registry import REGISTRY, all_terms, get_term, register, unregister
 from aotfit.models.engine import Series, velocity_resolution

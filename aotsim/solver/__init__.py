@@ -40,6 +40,8 @@ from __future__ import annotations
 # kept importable as aotsim.solver.replace (tests and scripts use it on problems)
 from dataclasses import replace  # noqa: F401
 
+from aotsim.solver import _stale_cache  # noqa: F401  (first: before any kernel loads)
+
 from aotsim.solver.chain import Chain, build_chain, straight_chain
 from aotsim.solver.frontend import run, simulate
 from aotsim.solver.kernels import V_BLOWUP, _kernel  # noqa: F401

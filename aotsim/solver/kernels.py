@@ -28,11 +28,12 @@ static laws and, on the fast path, the dynamic ones). Its numpy twin is
 model. The arguments are packed from a :class:`~aotsim.solver.problem.Problem`
 by :func:`aotsim.solver.state._arrays`.
 
-numba's on-disk cache (``cache=True``) is keyed on each function's own file:
-after editing the helpers inlined from other files (``aotfit/models/fast.py``,
-``levels.py``, ``dynamic_fast.py``, ``dynamic_sweeps.py``), touch this file (or
-clear ``aotsim/solver/__pycache__``), else the kernel runs the old helpers. The
-level codes (``LEVEL_*``, :mod:`aotsim.solver.levels`) are fixed integers.
+numba's on-disk cache (``cache=True``) is keyed on each function's own file,
+while these kernels inline helpers from other files (``aotfit/models/fast.py``,
+``levels.py``, ``dynamic_fast.py``, ``dynamic_sweeps.py``): the package's first
+import (:mod:`aotsim.solver._stale_cache`, :func:`aotfit.jitcache.guard`) clears
+the caches when any of those sources changed, else the kernel would run the old
+helpers. The level codes (``LEVEL_*``, :mod:`aotsim.solver.levels`) are fixed integers.
 """
 
 from __future__ import annotations
