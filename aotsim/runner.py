@@ -22,7 +22,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
-__all__ = ["RESULT_FIELDS", "Task", "execute", "run_point", "run_task"]
+__all__ = ["RESULT_FIELDS", "Task", "execute", "local_cluster", "run_point", "run_task"]
 
 RESULT_FIELDS = (
     "delta_wob_N",
@@ -89,6 +89,28 @@ class Task:
         return (self.label, *(f"{self.overrides[k]!r}" for k in sorted(self.overrides)))
 
 
+def local_cluster(n_workers: int):
+    """A Dask ``LocalCluster`` of ``n_workers`` single-threaded worker processes.
+
+    Dask's statistical profiler is off in its workers: it samples the running
+    task's stack every 10 ms, which cost 17 % of the wall time of four diagnoses
+    on two workers (34.9 s → 28.9 s, 2026-12-18); nobody reads its profiles here.
+    """
+    import logging
+
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(
+            n_workers=n_workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+
+
 def execute(
     case: Any,
     tasks: Sequence[Task],
@@ -135,21 +157,14 @@ def execute(
         return results
     import logging
 
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, as_completed
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
     cluster = None
     if scheduler is None:
         import os
 
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
+        cluster = local_cluster(workers or os.cpu_count() or 1)
     client = Client(scheduler or cluster)
     try:
         case_f = client.scatter(case, broadcast=True)

@@ -116,18 +116,12 @@ def main(argv: list[str] | None = None) -> None:
         flush=True,
     )
     # Dask: a local cluster of worker processes, its workers' CPU time read before and after
-    import logging
+    from dask.distributed import Client
 
-    from dask.distributed import Client, LocalCluster
+    from aotsim.runner import local_cluster
 
     t = time.perf_counter()
-    cluster = LocalCluster(
-        n_workers=a.workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
+    cluster = local_cluster(a.workers)  # what aotsim's runner starts
     client = Client(cluster)
     start = time.perf_counter() - t
     # each worker runs the warm-up scenario before the clock starts (not counted)

@@ -14,8 +14,8 @@
    diagnosis asked for (stribeck where it found stribeck adequate), with the
    model-form band, an HTML report and a bar chart (runs on ``--workers``
    threads).
-3. A sweep of oscillator force amplitude × frequency for the diagnosed
-   combination, on the same Dask cluster, with a heat map.
+3. A sweep of oscillator force amplitude × frequency for one combination
+   (G105/OBM/shale), on the same Dask cluster, with a heat map.
 4. An index page linking the reports.
 
 Usage: ``python scripts/demo.py [--out demo-out] [--full]``. ``--full`` is the
@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import html
 import json
-import logging
 import sys
 import time
 from collections import defaultdict
@@ -38,6 +37,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "datasets" / "wells" / "jhw-x.toml"
 DIAGNOSE_COMBO = "G105/WBM/shale"
+#: the sweep's combination; an OBM one: its runs settle in 15-19 s simulated, a WBM
+#: one's (with the viscous term its diagnosis asks for) in 45-57 s (docs/performance.md)
+SWEEP_COMBO = "G105/OBM/shale"
 
 
 def _say(msg: str) -> None:
@@ -210,15 +212,11 @@ def main() -> None:
     for old in out.glob("diagnose_*.html"):
         old.unlink()
 
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
-    cluster = LocalCluster(
-        n_workers=args.workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
+    from aotsim.runner import local_cluster
+
+    cluster = local_cluster(args.workers)
     client = Client(cluster)
     stamps.append(("start-up", time.perf_counter() - t0))
     try:
@@ -260,7 +258,7 @@ def main() -> None:
         stamps.append(("ΔWOB table", time.perf_counter() - t0))
 
         n = 5 if args.full else 3
-        _say(f"[3/4] sweep: force amplitude × frequency ({n} × {n}) for {DIAGNOSE_COMBO}")
+        _say(f"[3/4] sweep: force amplitude × frequency ({n} × {n}) for {SWEEP_COMBO}")
         from aotsim.sweep import parse_vary, plot_sweep, sweep
 
         varies = [
@@ -270,7 +268,7 @@ def main() -> None:
         res = sweep(
             case,
             varies,
-            {DIAGNOSE_COMBO: sets[DIAGNOSE_COMBO]},
+            {SWEEP_COMBO: sets[SWEEP_COMBO]},
             scheduler=cluster.scheduler_address,
             out=out / "sweep.csv",
             progress=sys.stderr.isatty(),
@@ -280,7 +278,7 @@ def main() -> None:
         client.close()
         cluster.close()
     pngs = plot_sweep(res, out / "sweep-plots")
-    best = res.best()[DIAGNOSE_COMBO]
+    best = res.best()[SWEEP_COMBO]
     _say(
         f"  best: ΔWOB {best['delta_wob_N'] / 1e3:.1f} kN at "
         f"{best['oscillator.force_amplitude'] / 1e3:.0f} kN, {best['oscillator.frequency']:.0f} Hz"
