@@ -118,14 +118,11 @@ def test_fast_lugre_matches_the_reference(rng):
     assert np.max(np.abs(lugre_force_fast_np(z, v, level, il, sigma0, s1) - ff) / fs) < 1e-14
 
 
-@pytest.mark.parametrize("alpha", [0.5, 0.941, 1.0, 2.0])
-def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
-    # the blocked, range-limited sweep against the same step on whole node arrays:
-    # three blocks (the last partial), no contact over the first block and a half,
-    # no slip on a few nodes (a = b = 0: v = 0)
+def _block_arrays(rng):
+    """Node arrays of three blocks (the last partial) for the staged sweeps: no contact
+    over the first block and a half, no slip on a few nodes (a = b = 0: v = 0)."""
     M = 1300
     U = rng.normal(0.0, 1e-3, M + 3)
-    Un = U.copy()
     v = rng.normal(0.0, 0.05, M + 1)
     k = rng.uniform(1e6, 1e7, M + 1)
     k[M] = 0.0
@@ -135,13 +132,27 @@ def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
     nl = rng.uniform(50.0, 500.0, M + 1)
     nl[1:800] = 0.0
     a[1000:1010] = b[1000:1010] = v[1000:1010] = 0.0
+    return M, U, U.copy(), v, k, a, b, g, nl
+
+
+def _node_forces(M, U, k, g):
+    """(slice of nodes 1..M, their displacements, their spring + body forces)."""
+    sl = slice(1, M + 1)
+    uc = U[2 : M + 2]
+    return sl, uc, k[sl] * (U[3 : M + 3] - uc) - k[0:M] * (uc - U[1 : M + 1]) + g[sl]
+
+
+@pytest.mark.parametrize("alpha", [0.5, 0.941, 1.0, 2.0])
+def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
+    # the blocked, range-limited sweep against the same step on whole node arrays:
+    # three blocks (the last partial), no contact over the first block and a half,
+    # no slip on a few nodes (a = b = 0: v = 0)
+    M, U, Un, v, k, a, b, g, nl = _block_arrays(rng)
     mu = np.full(M + 1, 0.22)
     s0n = 2e4 / 0.22 * np.ones(M + 1)
     fs = mu * nl * rng.uniform(-1.2, 1.2, M + 1)
     dt = 1.25e-4
-    sl = slice(1, M + 1)
-    uc = U[2 : M + 2]
-    force = k[sl] * (U[3 : M + 3] - uc) - k[0:M] * (uc - U[1 : M + 1]) + g[sl]
+    sl, uc, force = _node_forces(M, U, k, g)
     lev = mu[sl] * nl[sl]
     vn = a[sl] * v[sl] + b[sl] * (force - fs[sl])
     if alpha == 1.0:
@@ -163,26 +174,13 @@ def test_staged_dahl_sweep_equals_the_node_arrays_form(rng, alpha):
 def test_staged_lugre_sweep_equals_the_node_arrays_form(rng):
     # as the Dahl test: three blocks, no contact over the first one and a half, no slip
     # on a few nodes; the bristle z = F/σ0 scale
-    M = 1300
-    U = rng.normal(0.0, 1e-3, M + 3)
-    Un = U.copy()
-    v = rng.normal(0.0, 0.05, M + 1)
-    k = rng.uniform(1e6, 1e7, M + 1)
-    k[M] = 0.0
-    a = rng.uniform(0.9, 1.0, M + 1)
-    b = rng.uniform(1e-7, 1e-5, M + 1)
-    g = rng.normal(0.0, 100.0, M + 1)
-    nl = rng.uniform(50.0, 500.0, M + 1)
-    nl[1:800] = 0.0
-    a[1000:1010] = b[1000:1010] = v[1000:1010] = 0.0
+    M, U, Un, v, k, a, b, g, nl = _block_arrays(rng)
     mu = rng.uniform(0.2, 0.3, M + 1)
     s0n = 10.0 ** rng.uniform(4.0, 6.0, M + 1)
     s1n = 10.0 ** rng.uniform(-2.0, 1.0, M + 1)
     fs = mu * nl * rng.uniform(-1.2, 1.2, M + 1) / s0n
     dt = 1.25e-4
-    sl = slice(1, M + 1)
-    uc = U[2 : M + 2]
-    force = k[sl] * (U[3 : M + 3] - uc) - k[0:M] * (uc - U[1 : M + 1]) + g[sl]
+    sl, uc, force = _node_forces(M, U, k, g)
     lev = mu[sl] * nl[sl]
     with np.errstate(divide="ignore"):
         il = 1.0 / lev
