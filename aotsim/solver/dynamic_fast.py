@@ -100,6 +100,24 @@ _INLINE = dict(cache=True, nogil=True, error_model="numpy", inline="always", fas
 
 
 @njit(**_INLINE)
+def _log_split(x: float):
+    """(ef, u) with x = 2^ef·m, m in [√½, √2), u = (m − 1)/(m + 1): ln x = ef·ln 2 + 2·atanh u.
+
+    The exponent field becomes a float by OR-ing it into the mantissa of 2^52 and
+    subtracting 2^52 + 1023, exact (AVX2 has no int64 → double). x ≤ 1e-300 (and
+    NaN) is treated as 1e-300.
+    """
+    x = x if x > _TINY else _TINY
+    bits = _f64_as_i64(x)
+    ef = _i64_as_f64((bits >> 52) | _TWO52_BITS) - (_TWO52 + 1023.0)
+    m = _i64_as_f64((bits & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000)  # m in [1, 2)
+    big = m > 2.0 * _SQRT_HALF
+    m = m * 0.5 if big else m
+    ef = ef + (1.0 if big else 0.0)
+    return ef, (m - 1.0) / (m + 1.0)
+
+
+@njit(**_INLINE)
 def fast_log_v(x: float) -> float:
     """ln x, the same value as :func:`aotfit.models.fast.fast_log`, vectorisable on AVX2.
 
@@ -109,14 +127,7 @@ def fast_log_v(x: float) -> float:
     result is bit for bit ``fast_log``'s (its numpy twin ``fast_log_np`` serves).
     Absolute error < 1e-9 for x > 0; x ≤ 1e-300 is treated as 1e-300.
     """
-    x = x if x > _TINY else _TINY
-    bits = _f64_as_i64(x)
-    ef = _i64_as_f64((bits >> 52) | _TWO52_BITS) - (_TWO52 + 1023.0)
-    m = _i64_as_f64((bits & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000)  # m in [1, 2)
-    big = m > 2.0 * _SQRT_HALF
-    m = m * 0.5 if big else m
-    ef = ef + (1.0 if big else 0.0)
-    u = (m - 1.0) / (m + 1.0)
+    ef, u = _log_split(x)
     u2 = u * u
     s = u * (
         2.0
@@ -175,14 +186,7 @@ def log_estrin(x: float) -> float:
     Absolute error < 1e-9 for x > 0 (the series' truncation, < 2e-11, and
     round-off); x ≤ 1e-300 and NaN are treated as 1e-300.
     """
-    x = x if x > _TINY else _TINY
-    bits = _f64_as_i64(x)
-    ef = _i64_as_f64((bits >> 52) | _TWO52_BITS) - (_TWO52 + 1023.0)
-    m = _i64_as_f64((bits & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000)  # m in [1, 2)
-    big = m > 2.0 * _SQRT_HALF
-    m = m * 0.5 if big else m
-    ef = ef + (1.0 if big else 0.0)
-    u = (m - 1.0) / (m + 1.0)
+    ef, u = _log_split(x)
     u2 = u * u
     u4 = u2 * u2
     q0 = 2.0 + u2 * (2.0 / 3.0)
