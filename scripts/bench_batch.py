@@ -103,18 +103,23 @@ def main(argv: list[str] | None = None) -> None:
     t = time.perf_counter()
     combo_wob(case, warm, combos[:1], samples=0, workers=0, band=False)
     print(f"warm-up (one scenario, kernels loaded): {time.perf_counter() - t:.1f} s", flush=True)
+
+    def in_process(label: str, **kw) -> tuple:
+        """The table in this process (wall, CPU, ΔWOB per row), printed as one line."""
+        load0 = os.getloadavg()[0]
+        t, c = time.perf_counter(), time.process_time()
+        table = combo_wob(case, sets, combos, samples=a.samples, band=False, **kw)
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        print(
+            f"{label:26s} {n} scenarios in {wall:7.1f} s = {60 * n / wall:5.2f} scenarios/min; "
+            f"CPU {cpu:6.1f} s ({cpu / n:.2f} s per scenario); "
+            f"load {load0:.1f} -> {os.getloadavg()[0]:.1f}",
+            flush=True,
+        )
+        return wall, cpu, [r.delta_wob_N for r in table.rows]
+
     # serial: one run after another in this process
-    load0 = os.getloadavg()[0]
-    t, c = time.perf_counter(), time.process_time()
-    table = combo_wob(case, sets, combos, samples=a.samples, workers=0, band=False)
-    wall, cpu = time.perf_counter() - t, time.process_time() - c
-    out["serial"] = (wall, cpu, [r.delta_wob_N for r in table.rows])
-    print(
-        f"{'separate runs (serial)':26s} {n} scenarios in {wall:7.1f} s = "
-        f"{60 * n / wall:5.2f} scenarios/min; CPU {cpu:6.1f} s ({cpu / n:.2f} s per scenario); "
-        f"load {load0:.1f} -> {os.getloadavg()[0]:.1f}",
-        flush=True,
-    )
+    out["serial"] = in_process("separate runs (serial)", workers=0)
     # Dask: a local cluster of worker processes, its workers' CPU time read before and after
     from dask.distributed import Client
 
@@ -145,19 +150,7 @@ def main(argv: list[str] | None = None) -> None:
         flush=True,
     )
     # threads: a pool in this process (scheduler="threads"); the kernel releases the GIL
-    load0 = os.getloadavg()[0]
-    t, c = time.perf_counter(), time.process_time()
-    table = combo_wob(
-        case, sets, combos, samples=a.samples, workers=a.workers, scheduler="threads", band=False
-    )
-    wall, cpu = time.perf_counter() - t, time.process_time() - c
-    out["threads"] = (wall, cpu, [r.delta_wob_N for r in table.rows])
-    print(
-        f"{f'threads, {a.workers}':26s} {n} scenarios in {wall:7.1f} s = "
-        f"{60 * n / wall:5.2f} scenarios/min; CPU {cpu:6.1f} s ({cpu / n:.2f} s per scenario); "
-        f"load {load0:.1f} -> {os.getloadavg()[0]:.1f}",
-        flush=True,
-    )
+    out["threads"] = in_process(f"threads, {a.workers}", workers=a.workers, scheduler="threads")
     gil = gil_share(case, sets[combos[0]], combos[0])
     (w2, c2, d2) = out["threads"]
     proj_t = min(a.workers * (out["serial"][1] / c2), 1.0 / max(gil, 1e-9))
