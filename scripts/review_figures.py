@@ -33,11 +33,11 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from bundled_truth import bundled_sets
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "datasets" / "wells" / "jhw-x.toml"
@@ -45,23 +45,6 @@ SHAKER = ROOT / "tests" / "aotsim" / "data" / "shaker_stribeck_dahl.json"
 DIAGNOSED = ROOT / "tests" / "aotsim" / "data" / "diagnosed_fits.json"
 SHORT = ROOT / "tests" / "aotsim" / "data" / "short.toml"
 STEELS, FLUIDS, ROCKS = ("G105", "S135"), ("OBM", "WBM"), ("limestone", "sandstone", "shale")
-
-
-def bundled_sets() -> dict[str, dict]:
-    """combo -> stribeck+viscous set: the mean of the bundled replicates' truth."""
-    acc = defaultdict(list)
-    for e in json.loads((ROOT / "datasets" / "logs" / "truth.json").read_text()):
-        if e["kind"] == "tribometer":
-            acc[f"{e['steel']}/{e['fluid']}/{e['rock']}"].append(e["truth"])
-    return {
-        combo: {
-            "model": "stribeck+viscous",
-            "params": {k: float(np.mean([d[k] for d in rows])) for k in rows[0]},
-            "constants": {"n_ref": 40.0, "v_max": 6e-3},
-            "combo": combo,
-        }
-        for combo, rows in acc.items()
-    }
 
 
 def bundled_set(combo: str = "G105/OBM/shale") -> dict:

@@ -13,7 +13,7 @@ what the model gives, not what the studies found, where the two differ.
 from __future__ import annotations
 
 import json
-from collections import defaultdict
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,24 +26,8 @@ ROOT = Path(__file__).resolve().parents[2]
 JHWX = ROOT / "datasets" / "wells" / "jhw-x.toml"
 SHORT = Path(__file__).parent / "data" / "short.toml"
 DIAGNOSED = Path(__file__).parent / "data" / "diagnosed_fits.json"
-
-
-def bundled_sets() -> dict[str, dict]:
-    """combo -> stribeck+viscous parameter set (mean of the bundled replicates' truth)."""
-    acc: dict[str, list] = defaultdict(list)
-    for e in json.loads((ROOT / "datasets" / "logs" / "truth.json").read_text()):
-        if e["kind"] == "tribometer":
-            acc[f"{e['steel']}/{e['fluid']}/{e['rock']}"].append(e["truth"])
-    return {
-        c: {
-            "model": "stribeck+viscous",
-            "params": {k: float(np.mean([d[k] for d in rows])) for k in rows[0]},
-            # the tribometer protocol's stages reach 6 mm/s: the fitted speed range
-            "constants": {"n_ref": 40.0, "v_max": 6e-3},
-            "combo": c,
-        }
-        for c, rows in acc.items()
-    }
+sys.path.insert(0, str(ROOT / "scripts"))
+from bundled_truth import bundled_sets  # noqa: E402  (scripts/: the bundled truth as sets)
 
 
 def _run(case, pset=None, over=None, **kw):
