@@ -42,7 +42,8 @@ from aotfit.models.fast import fast_exp, fast_exp_neg, stribeck_mu_fast  # noqa:
 from aotsim.case import load_case  # noqa: E402
 from aotsim.friction import WallFriction  # noqa: E402
 from aotsim.solver.dynamic_fast import fast_log_v, lugre_force_fast  # noqa: E402
-from aotsim.solver.kernels import JIT_HOT, _kernel, _node_static  # noqa: E402
+from aotsim.solver.kernels import JIT_HOT, _kernel  # noqa: E402
+from aotsim.solver.static_sweeps import _node_static  # noqa: E402
 from aotsim.solver.levels import JIT_NOALIAS, _mu_into  # noqa: E402
 from aotsim.solver.numpy_twin import _numpy_steps  # noqa: E402
 from aotsim.solver.problem import problem_from_case  # noqa: E402

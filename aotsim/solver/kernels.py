@@ -1,19 +1,19 @@
 """The numba kernels: how the wall friction of one node is stepped, and the time loop.
 
 Start here to see one step of the scheme. Stick/slip update of node i with a
-static friction law (:func:`_node_static`), ``b = Δt / (m(1 + β))``,
-β = c·Δt/(2m)::
+static friction law (:func:`~aotsim.solver.static_sweeps._node_static`),
+``b = Δt / (m(1 + β))``, β = c·Δt/(2m)::
 
     v* = a·v + b·F                  trial velocity without friction
     if |v*| ≤ b·L_static: v = 0     stick: friction = m(1+β)v*/Δt, |·| ≤ L_static
     else: v = sgn(v*)·max(|v*| − b·L(|v_old|), 0)   slip, never through zero
 
-with L = μ(|v_old|)·N·ℓ the kinetic level (μ by the sweep's level law: one
-node loop each, ``_sweep_coulomb``, ``_sweep_stribeck1_fast`` (δ = 1, one fast
-exp), ``_sweep_stribeck_table`` (any other δ: the table of cubics of
-:mod:`aotsim.solver.stribeck_table`), ``_sweep_stribeck`` (libm, ``fast=False``))
-and L_static = μ(0)·N·ℓ
-(``bn`` = b·N·ℓ below). The friction applied is
+with L = μ(|v_old|)·N·ℓ the kinetic level (μ by the sweep's level law, one
+node loop each in :mod:`aotsim.solver.static_sweeps`: ``_sweep_coulomb``,
+``_sweep_stribeck1_fast`` (δ = 1, one fast exp), ``_sweep_stribeck_table`` (any
+other δ: the table of cubics of :mod:`aotsim.solver.stribeck_table`),
+``_sweep_stribeck`` (libm, ``fast=False``)) and L_static = μ(0)·N·ℓ (``bn`` =
+b·N·ℓ below). The friction applied is
 recorded as ``(v* − v)/b``, so the mean friction and ΔWOB use the forces the
 scheme actually applied. Dahl/LuGre nodes carry one state per node, advanced
 exactly over the step's slip Δt·v⁺ (:mod:`aotsim.solver.dynamic_sweeps`: the
@@ -30,8 +30,8 @@ by :func:`aotsim.solver.state._arrays`.
 
 numba's on-disk cache (``cache=True``) is keyed on each function's own file,
 while these kernels inline helpers from other files (``aotfit/models/fast.py``,
-``levels.py``, ``dynamic_fast.py``, ``dynamic_sweeps.py``): the package's first
-import (:mod:`aotsim.solver._stale_cache`, :func:`aotfit.jitcache.guard`) clears
+``levels.py``, ``static_sweeps.py``, ``dynamic_fast.py``, ``dynamic_sweeps.py``):
+the package's first import (:mod:`aotsim.solver._stale_cache`, :func:`aotfit.jitcache.guard`) clears
 the caches when any of those sources changed, else the kernel would run the old
 helpers. The level codes (``LEVEL_*``, :mod:`aotsim.solver.levels`) are fixed integers.
 """
@@ -42,24 +42,32 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.extending import intrinsic
+from numba import njit
 
-from aotfit.models.fast import stribeck1_mu_fast
-from aotfit.models.static import stribeck_kernel
 from aotsim.solver.dynamic_sweeps import _sweep_dynamic, _sweep_dynamic_fast
 from aotsim.solver.levels import (
     JIT,
     JIT_HOT,
-    JIT_NOALIAS,
     LEVEL_COULOMB,
     LEVEL_STRIBECK,
     LEVEL_STRIBECK1_FAST,
     LEVEL_STRIBECK_TABLE,
     _level_mu,
 )
-from aotsim.solver.stribeck_table import stribeck_table, table_header, table_mu
+from aotsim.solver.static_sweeps import (
+    _bare_coulomb,
+    _bare_stribeck,
+    _bare_stribeck1_fast,
+    _bare_stribeck_table,
+    _higher,
+    _lower,
+    _node_static,
+    _sweep_coulomb,
+    _sweep_stribeck,
+    _sweep_stribeck1_fast,
+    _sweep_stribeck_table,
+)
+from aotsim.solver.stribeck_table import stribeck_table
 from aotsim.solver.tool_balance import _tool_balance
 
 if TYPE_CHECKING:
@@ -91,8 +99,6 @@ V_BLOWUP = 1.0e3
 #   bn     b·N·ℓ: the velocity change a unit friction coefficient cancels in a step
 #   tab    the Stribeck table of the run (LEVEL_STRIBECK_TABLE), else a dummy
 #   rec    recorded rows, one column per name of aotsim.wob.RECORD_FIELDS (in order)
-# Static sweeps start at node 1 (a constant lower bound lets LLVM drop numba's
-# negative-index wrap-around and vectorise); node 0 is the hook.
 _NO_TABLE = np.zeros(12)
 
 
@@ -123,171 +129,6 @@ def _level_table(wf: WallFriction, fast: bool) -> np.ndarray:
     if _level_code(wf, fast) == LEVEL_STRIBECK_TABLE:
         return np.array(_stribeck_table_or_none(wf))
     return _NO_TABLE.copy()
-
-
-@njit(inline="always", **JIT_HOT)
-def _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, store_dv=True):
-    """Stick/slip update of node i (masked selects, no branches).
-
-    Returns the friction impulse, the new velocity and the old displacement, so a
-    sweep in the averaging window accumulates them from registers (:func:`_accumulate`)
-    and need not store the impulse (``store_dv`` a literal: the test folds away).
-    """
-    uc = U[i + 1]
-    force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
-    vt = a[i] * v[i] + b[i] * force
-    cap_k = mu * bn[i]
-    cap_s = mu0 * bn[i]
-    avt = abs(vt)
-    slip = avt - cap_k
-    slip = slip if slip > 0.0 else 0.0
-    vn = math.copysign(slip, vt)  # one bit operation in SIMD (a compare + blend as a select)
-    vn = vn if avt > cap_s else 0.0
-    f = vt - vn
-    if store_dv:
-        dv[i] = f
-    v[i] = vn
-    Un[i + 1] = uc + dt * vn
-    return f, vn, uc
-
-
-def _frozen_select(builder, cmp, x, y):
-    """LLVM IR of ``x if x <cmp> y else y`` (ordered compare: y if either is NaN), passed
-    through ``freeze`` (which returns its operand unchanged; llvmlite's IRBuilder has no
-    freeze method, hence the bare instruction)."""
-    picked = builder.select(builder.fcmp_ordered(cmp, x, y), x, y)
-    frozen = ir.Instruction(builder.block, picked.type, "freeze", [picked])
-    builder._insert(frozen)
-    return frozen
-
-
-# Why the window's running min/max go through these and not through a conditional
-# expression: ``m[i] = x if x < m[i] else m[i]`` stores a select of the value loaded from
-# the same address, and LLVM's x86 backend turns the vectorised form into a masked store
-# (``vmaskmovpd``), slow on this machine's AMD EPYC (Zen 3): a min and a max of 9 202
-# nodes measured 1.0 ns/node that way, 0.35 ns with the freeze, which hides the select
-# from that fold (the loop vectoriser passes it through: ``vminpd``/``vmaxpd`` and plain
-# stores). The two masked stores cost the averaging window ≈ 2.5 ns/node-update.
-@intrinsic
-def _lower(typingctx, x, y):
-    """``x if x < y else y``, bit for bit (the freeze: see above)."""
-
-    def codegen(context, builder, signature, args):
-        return _frozen_select(builder, "<", *args)
-
-    return types.float64(types.float64, types.float64), codegen
-
-
-@intrinsic
-def _higher(typingctx, x, y):
-    """``x if x > y else y``, bit for bit."""
-
-    def codegen(context, builder, signature, args):
-        return _frozen_select(builder, ">", *args)
-
-    return types.float64(types.float64, types.float64), codegen
-
-
-@njit(inline="always", **JIT_HOT)
-def _accumulate(i, f, vn, uc, win):
-    """Averaging-window sums of node i: friction, displacement, velocity range.
-
-    ``win`` = (ib, facc, uacc, vmin, vmax). Done inside the sweep while f, vn, uc
-    are in registers, and the impulse array dv is then not written (on JHW-X the
-    arrays live in L2: a separate pass after the sweep, reading dv, U and v again,
-    made the window steps 1.8 ns/node-update; fused 1.55).
-    """
-    ib, facc, uacc, vmin, vmax = win
-    facc[i] += f * ib[i]
-    uacc[i] += uc
-    vmin[i] = _lower(vn, vmin[i])  # not a conditional expression: see _lower
-    vmax[i] = _higher(vn, vmax[i])
-
-
-# One sweep per static level law, each with a plain loop (stores dv) and a loop
-# that accumulates the averaging window instead (``fused``), so both vectorise: a
-# test on the flag inside the loop would rely on LLVM unswitching it.
-@njit(**JIT_HOT)
-def _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, fused, win):
-    if fused:
-        for i in range(1, M + 1):
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, False)
-            _accumulate(i, f, vn, uc, win)
-    else:
-        for i in range(1, M + 1):
-            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
-
-
-@njit(**JIT_HOT)
-def _sweep_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, fused, win):
-    if fused:
-        for i in range(1, M + 1):
-            mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
-            _accumulate(i, f, vn, uc, win)
-    else:
-        for i in range(1, M + 1):
-            mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
-            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
-
-
-@njit(**JIT_NOALIAS)
-def _sweep_stribeck_table(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0, fused, win):
-    base, nt, sh, mask = table_header(tab)
-    if fused:
-        for i in range(1, M + 1):
-            mu = table_mu(abs(v[i]), tab, base, nt, sh, mask)
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
-            _accumulate(i, f, vn, uc, win)
-    else:
-        for i in range(1, M + 1):
-            mu = table_mu(abs(v[i]), tab, base, nt, sh, mask)
-            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
-
-
-@njit(**JIT_HOT)
-def _sweep_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, fused, win):
-    if fused:
-        for i in range(1, M + 1):
-            mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
-            f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
-            _accumulate(i, f, vn, uc, win)
-    else:
-        for i in range(1, M + 1):
-            mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
-            _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0)
-
-
-# ... and the steps outside the window whose dv is not read (neither a record nor a
-# call's last step) run a sweep that does not store dv: a store stream less (8 bytes a
-# node and its read for ownership). Separate functions, so that the loops above compile
-# as before (a third loop in the same function cost the window's loop 2-8 %).
-@njit(**JIT_HOT)
-def _bare_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0):
-    for i in range(1, M + 1):
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, False)
-
-
-@njit(**JIT_HOT)
-def _bare_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0):
-    for i in range(1, M + 1):
-        mu = stribeck1_mu_fast(abs(v[i]), mu_c, mu_s, v_s)
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
-
-
-@njit(**JIT_NOALIAS)
-def _bare_stribeck_table(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0):
-    base, nt, sh, mask = table_header(tab)
-    for i in range(1, M + 1):
-        mu = table_mu(abs(v[i]), tab, base, nt, sh, mask)
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
-
-
-@njit(**JIT_HOT)
-def _bare_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0):
-    for i in range(1, M + 1):
-        mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
-        _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
 
 
 @njit(**JIT_HOT)

@@ -536,11 +536,11 @@ def test_blow_up_is_reported_with_step_and_node():
 
 
 def test_window_range_selects_equal_the_conditional_expressions():
-    """kernels._lower / _higher (the window's running min/max, through a freeze) pick what
+    """static_sweeps._lower / _higher (the window's running min/max, through a freeze) pick what
     ``x if x < y else y`` / ``x if x > y else y`` pick, signed zeros, infinities, NaN included."""
     from numba import njit
 
-    from aotsim.solver.kernels import _higher, _lower
+    from aotsim.solver.static_sweeps import _higher, _lower
 
     @njit
     def picks(x, y, lo, hi):
