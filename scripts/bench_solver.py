@@ -212,10 +212,22 @@ def _one_loop_node(i, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, law
 class KernelTimer:
     """Steps one problem with the kernel (or the twin); ``run(steps)`` -> ns/node-update."""
 
-    def __init__(self, pb, backend: str = "numba", warmup: int = 0, fast_dyn: bool = True):
+    def __init__(
+        self,
+        pb,
+        backend: str = "numba",
+        warmup: int = 0,
+        fast_dyn: bool = True,
+        lead_through_law: bool = False,
+    ):
         self.pb = pb
         self.consts, self.sc, self.ic, self.st = _arrays(pb)
         self.ic[2] = int(fast_dyn and pb.fast)  # the fast Dahl/LuGre sweep
+        if lead_through_law:
+            # before: every node through the law's sweep (a contact of 1e-300 is a
+            # friction of 1e-300 N, and no node is left out as contact-free)
+            bn = self.consts[6]
+            bn[bn == 0.0] = 1e-300
         self.fn = _kernel if backend == "numba" else _numpy_steps
         self.pos = 0
         self._step(2)  # compile / load
@@ -347,6 +359,16 @@ BEFORE_STAGED = (
     "Stribeck(delta 1) + Dahl alpha = 1",
     "Stribeck(delta 1.4) + LuGre",
 )
+_FIRST = next(iter(BUNDLED_STRIBECK))
+#: static rows also timed as before the contact-free lead (the vertical hole's 5 033
+#: nodes through the law's sweep)
+BEFORE_LEAD = (
+    "Coulomb mu = 0.25 (the case)",
+    "Stribeck 0.2/0.3, v_s 1 mm/s, delta = 1",
+    "Stribeck 0.2/0.3, v_s 1 mm/s, delta = 1.4",
+    f"bundled fit {_FIRST} (delta {BUNDLED_STRIBECK[_FIRST][3]:.3f})",
+    "Stribeck delta = 1.4, averaging window on",
+)
 
 
 def kernel_rows(case, quick: bool) -> list[tuple[str, str, WallFriction, bool]]:
@@ -446,6 +468,10 @@ def cmd_kernel(a) -> None:
             before = f"before: {label}, reference sweep"
             timers[before] = KernelTimer(pb, warmup=a.warmup, fast_dyn=False)
             meta[before] = ("dynamic", "")
+        if label in BEFORE_LEAD:
+            before = f"before: {label}, no contact-free lead"
+            timers[before] = KernelTimer(pb, warmup=a.warmup, lead_through_law=True)
+            meta[before] = (group, "")
         if group == "dynamic" and label in BEFORE_STAGED:
             before = f"before: {label}, one loop"
             timers[before] = OneLoopTimer(pb, warmup=a.warmup)

@@ -59,6 +59,8 @@ from aotsim.solver.static_sweeps import (
     _bare_stribeck,
     _bare_stribeck1_fast,
     _bare_stribeck_table,
+    _free,
+    _free_window,
     _higher,
     _lower,
     _node_static,
@@ -202,6 +204,13 @@ def _kernel(
     rec_every, win_start, win_end, check_every = ic[6], ic[7], ic[8], ic[9]
     U = Ua
     Un = Ub
+    # static laws: the leading nodes without contact (b·N·ℓ = 0) skip the friction
+    # (static_sweeps._free); their impulse is 0
+    free = 0
+    if dyn == 0:
+        while free < M and bn[free + 1] == 0.0:
+            free += 1
+        dv[1 : free + 1] = 0.0
     win = (ib, facc, uacc, vmin, vmax)
     odd = False
     vu0 = vd0 = spring = 0.0
@@ -249,27 +258,52 @@ def _kernel(
                     _level_mu(level, abs(v[0]), mu_c, mu_s, v_s, delta, tab),
                     mu0,
                 )
+            if free > 0:
+                if fused:
+                    _free_window(free, U, Un, v, k, a, b, g, dt, win)
+                else:
+                    _free(free, U, Un, v, k, a, b, g, dt)
+            # the law's sweep on views that start after the contact-free nodes
+            Uf, Unf, vf, dvf, kf, af, bf, gf = (
+                U[free:],
+                Un[free:],
+                v[free:],
+                dv[free:],
+                k[free:],
+                a[free:],
+                b[free:],
+                g[free:],
+            )
+            bnf, Mf = bn[free:], M - free
+            wf = (ib[free:], facc[free:], uacc[free:], vmin[free:], vmax[free:])
             if not (keep_dv or in_win):
                 if level == LEVEL_COULOMB:
-                    _bare_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0)
+                    _bare_coulomb(Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, mu_c, mu0)
                 elif level == LEVEL_STRIBECK1_FAST:
-                    _bare_stribeck1_fast(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0)
+                    _bare_stribeck1_fast(
+                        Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, mu_c, mu_s, v_s, mu0
+                    )
                 elif level == LEVEL_STRIBECK_TABLE:
-                    _bare_stribeck_table(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0)
+                    _bare_stribeck_table(Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, tab, mu0)
                 else:
-                    _bare_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0)
+                    _bare_stribeck(
+                        Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, mu_c, mu_s, v_s, delta, mu0
+                    )
             elif level == LEVEL_COULOMB:
-                _sweep_coulomb(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu0, fused, win)
+                _sweep_coulomb(Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, mu_c, mu0, fused, wf)
             elif level == LEVEL_STRIBECK1_FAST:
                 _sweep_stribeck1_fast(
-                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, mu0, fused, win
+                    Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, mu_c, mu_s, v_s, mu0, fused, wf
                 )
             elif level == LEVEL_STRIBECK_TABLE:
-                _sweep_stribeck_table(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0, fused, win)
+                _sweep_stribeck_table(
+                    Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, tab, mu0, fused, wf
+                )
             else:
                 _sweep_stribeck(
-                    M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, mu0, fused, win
-                )
+                    Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, mu_c, mu_s, v_s, delta, mu0,
+                    fused, wf,
+                )  # fmt: skip
         elif fast_dyn:
             _sweep_dynamic_fast(
                 0 if hook_mode == 1 else 1, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt,

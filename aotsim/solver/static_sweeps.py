@@ -188,3 +188,38 @@ def _bare_stribeck(M, U, Un, v, dv, k, a, b, g, bn, dt, mu_c, mu_s, v_s, delta, 
     for i in range(1, M + 1):
         mu = stribeck_kernel(abs(v[i]), mu_c, mu_s, v_s, delta)
         _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
+
+
+# Nodes without wall contact (b·N·ℓ = 0: the vertical hole above the kickoff, 5 033 of
+# JHW-X's 9 202 nodes) have no friction: _node_static gives v = v* there, bit for bit
+# (but for the sign of a zero velocity). The kernel runs the leading run of such nodes
+# through these loops, without the level law and the stick/slip selects, and starts the
+# law's sweep after them (on array views, so its loop still starts at node 1).
+@njit(inline="always", **JIT_HOT)
+def _node_free(i, U, Un, v, k, a, b, g, dt):
+    """Node i without contact: v = a·v + b·F, no friction; returns (v, old displacement)."""
+    uc = U[i + 1]
+    force = k[i] * (U[i + 2] - uc) - k[i - 1] * (uc - U[i]) + g[i]
+    vn = a[i] * v[i] + b[i] * force
+    v[i] = vn
+    Un[i + 1] = uc + dt * vn
+    return vn, uc
+
+
+@njit(**JIT_HOT)
+def _free(L, U, Un, v, k, a, b, g, dt):
+    """Nodes 1..L without contact (their friction impulse dv stays 0: the kernel zeroes it)."""
+    for i in range(1, L + 1):
+        _node_free(i, U, Un, v, k, a, b, g, dt)
+
+
+@njit(**JIT_HOT)
+def _free_window(L, U, Un, v, k, a, b, g, dt, win):
+    """:func:`_free` in the averaging window: displacement sums and velocity range
+    (the friction sum of these nodes gains nothing)."""
+    _ib, _facc, uacc, vmin, vmax = win
+    for i in range(1, L + 1):
+        vn, uc = _node_free(i, U, Un, v, k, a, b, g, dt)
+        uacc[i] += uc
+        vmin[i] = _lower(vn, vmin[i])
+        vmax[i] = _higher(vn, vmax[i])

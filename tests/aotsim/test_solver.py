@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -418,14 +419,27 @@ MODELS = {
 }
 
 
-# coulomb has no separate fast form: its exact path is the only one
-_KERNEL_CASES = [(n, f) for n in MODELS for f in (True, False) if f or MODELS[n].level_id != 0]
+# coulomb has no separate fast form: its exact path is the only one; the static laws
+# also run on a chain whose upper 40 % is vertical (no contact: the kernel's
+# contact-free lead, static_sweeps._free)
+_KERNEL_CASES = [
+    (n, f, lead)
+    for n in MODELS
+    for f in (True, False)
+    if f or MODELS[n].level_id != 0
+    for lead in ((0.0, 0.4) if MODELS[n].dynamics_id == 0 else (0.0,))
+]
 
 
 @pytest.mark.parametrize(
-    "name,fast", _KERNEL_CASES, ids=[f"{n}-{'fast' if f else 'exact'}" for n, f in _KERNEL_CASES]
+    "name,fast,lead",
+    _KERNEL_CASES,
+    ids=[
+        f"{n}-{'fast' if f else 'exact'}{'-vertical_lead' if lead else ''}"
+        for n, f, lead in _KERNEL_CASES
+    ],
 )
-def test_9_kernel_equals_numpy_twin(name, fast):
+def test_9_kernel_equals_numpy_twin(name, fast, lead):
     wf = MODELS[name]
     outs = {}
     for mode in ("displacement", "force"):
@@ -445,6 +459,9 @@ def test_9_kernel_equals_numpy_twin(name, fast):
             tool_damping=2e4 if shock else 0.0,
             shear_coefficient=20.0,
         )
+        if lead:
+            top = np.arange(ch.n) < lead * ch.n
+            ch = replace(ch, inc=np.where(top, 0.0, ch.inc), dinc_ds=np.where(top, 0.0, ch.dinc_ds))
         dr = solver.Drive(
             v_rop=0.01,
             wob=5e3,
@@ -459,6 +476,9 @@ def test_9_kernel_equals_numpy_twin(name, fast):
             pb = solver.make_problem(
                 ch, wf, dr, settle_time=0.1, averaging_cycles=3, fast=fast, contact="soft_string"
             )
+            if lead:  # the lead has no contact, the rest has
+                nl = pb.steady.normal_node
+                assert np.all(nl[top] == 0.0) and np.all(nl[~top] > 0.0), nl
             st, _ = solver.simulate(pb, backend)
             outs[mode, backend] = build_result(pb, st, 1.0)
         a, b = outs[mode, "numba"], outs[mode, "numpy"]
