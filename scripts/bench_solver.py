@@ -360,14 +360,17 @@ BEFORE_STAGED = (
     "Stribeck(delta 1.4) + LuGre",
 )
 _FIRST = next(iter(BUNDLED_STRIBECK))
-#: static rows also timed as before the contact-free lead (the vertical hole's 5 033
-#: nodes through the law's sweep)
+#: rows also timed as before the contact-free lead (the vertical hole's 5 033 nodes
+#: through the law's sweep)
 BEFORE_LEAD = (
     "Coulomb mu = 0.25 (the case)",
     "Stribeck 0.2/0.3, v_s 1 mm/s, delta = 1",
     "Stribeck 0.2/0.3, v_s 1 mm/s, delta = 1.4",
     f"bundled fit {_FIRST} (delta {BUNDLED_STRIBECK[_FIRST][3]:.3f})",
     "Stribeck delta = 1.4, averaging window on",
+    "Stribeck(delta 1.4) + Dahl alpha = 0.95",
+    f"bundled Dahl fit G105/OBM/shale (alpha {BUNDLED_DAHL['G105/OBM/shale'][2]:.3f})",
+    "Stribeck(delta 1.4) + LuGre",
 )
 
 

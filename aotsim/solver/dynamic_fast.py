@@ -267,7 +267,11 @@ def dahl1_step_fast_np(force, level, dx, sigma0):
         keep = _keep(dx, level) | (force == ls)
         a = np.where(keep, force + 0.0, ls)
         c = np.where(keep, 0.0, force - ls)
-        return a + c * fast_exp_np(-(np.abs(dx) * sigma0 * (1.0 / np.abs(a))))
+        # kept nodes: A (the kernel's clamp turns the 0·∞ of a node without contact,
+        # L = σ0 = 0, into a finite exponent, numpy's propagates the NaN)
+        return np.where(
+            c == 0.0, a, a + c * fast_exp_np(-(np.abs(dx) * sigma0 * (1.0 / np.abs(a))))
+        )
 
 
 def exp_estrin_np(x):

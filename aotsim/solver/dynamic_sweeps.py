@@ -218,11 +218,15 @@ def _sweep_lugre_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt):
 @njit(**JIT_HOT)
 def _sweep_dynamic_fast(
     i0, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, level, mu_c, mu_s, v_s, delta, alpha,
-    dyn, tab,
+    dyn, tab, free,
 ):  # fmt: skip
-    """Nodes i0..M with Dahl (dyn 1) or LuGre (dyn 2): levels first, then one loop per law."""
+    """Nodes i0..M with Dahl (dyn 1) or LuGre (dyn 2): levels first, then one loop per law.
+
+    Nodes 1..``free`` (no contact and no friction state: the kernel steps them with
+    :func:`aotsim.solver.static_sweeps._free`) are left out: the levels and the
+    law's loops run on views after them.
+    """
     mu_hook = _level_mu(level, abs(v[0]), mu_c, mu_s, v_s, delta, tab)
-    _mu_into(M, v, dv, level, mu_c, mu_s, v_s, delta, tab)
     law = 2 if dyn == 2 else (1 if alpha == 1.0 else 3)
     if i0 == 0:
         if law == 1:
@@ -231,7 +235,11 @@ def _sweep_dynamic_fast(
             _dyn_node(0, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 3, mu_hook)
         else:
             _dyn_node(0, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt, alpha, 2, mu_hook)
+    f = free
+    Uf, Unf, vf, fsf, dvf, kf, af, bf = U[f:], Un[f:], v[f:], fs[f:], dv[f:], k[f:], a[f:], b[f:]
+    gf, nlf, s0f, s1f, Mf = g[f:], nl[f:], s0n[f:], s1n[f:], M - f
+    _mu_into(Mf, vf, dvf, level, mu_c, mu_s, v_s, delta, tab)
     if law == 1 or law == 3:
-        _sweep_dahl_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, dt, alpha)
+        _sweep_dahl_staged(Mf, Uf, Unf, vf, fsf, dvf, kf, af, bf, gf, nlf, s0f, dt, alpha)
     else:
-        _sweep_lugre_staged(M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt)
+        _sweep_lugre_staged(Mf, Uf, Unf, vf, fsf, dvf, kf, af, bf, gf, nlf, s0f, s1f, dt)

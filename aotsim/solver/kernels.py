@@ -206,11 +206,15 @@ def _kernel(
     Un = Ub
     # static laws: the leading nodes without contact (b·N·ℓ = 0) skip the friction
     # (static_sweeps._free); their impulse is 0
+    # (the fast Dahl/LuGre sweep: also no friction state there)
     free = 0
     if dyn == 0:
         while free < M and bn[free + 1] == 0.0:
             free += 1
-        dv[1 : free + 1] = 0.0
+    elif fast_dyn:
+        while free < M and bn[free + 1] == 0.0 and fs[free + 1] == 0.0:
+            free += 1
+    dv[1 : free + 1] = 0.0
     win = (ib, facc, uacc, vmin, vmax)
     odd = False
     vu0 = vd0 = spring = 0.0
@@ -305,9 +309,11 @@ def _kernel(
                     fused, wf,
                 )  # fmt: skip
         elif fast_dyn:
+            if free > 0:
+                _free(free, U, Un, v, k, a, b, g, dt)
             _sweep_dynamic_fast(
                 0 if hook_mode == 1 else 1, M, U, Un, v, fs, dv, k, a, b, g, nl, s0n, s1n, dt,
-                level, mu_c, mu_s, v_s, delta, alpha, dyn, tab,
+                level, mu_c, mu_s, v_s, delta, alpha, dyn, tab, free,
             )  # fmt: skip
         else:
             _sweep_dynamic(

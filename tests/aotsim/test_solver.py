@@ -419,15 +419,15 @@ MODELS = {
 }
 
 
-# coulomb has no separate fast form: its exact path is the only one; the static laws
-# also run on a chain whose upper 40 % is vertical (no contact: the kernel's
-# contact-free lead, static_sweeps._free)
+# coulomb has no separate fast form: its exact path is the only one; every law also
+# runs on a chain whose upper 40 % is vertical (no contact: the kernel's contact-free
+# lead, static_sweeps._free, on the static and the fast dynamic paths)
 _KERNEL_CASES = [
     (n, f, lead)
     for n in MODELS
     for f in (True, False)
     if f or MODELS[n].level_id != 0
-    for lead in ((0.0, 0.4) if MODELS[n].dynamics_id == 0 else (0.0,))
+    for lead in (0.0, 0.4)
 ]
 
 
