@@ -20,6 +20,13 @@ exactly over the step's slip Δt·v⁺ (:mod:`aotsim.solver.dynamic_sweeps`: the
 vectorised fast forms, or aotfit's ``dahl_step`` / ``lugre_step`` with
 ``fast=False``).
 
+The leading nodes without wall contact (b·N·ℓ = 0, and for Dahl/LuGre no friction
+state: the vertical hole above the kickoff, 5 033 of JHW-X's 9 202 nodes) carry no
+friction; each call finds them once and steps them with
+:func:`~aotsim.solver.static_sweeps._free` (v = v*, what the stick/slip update gives
+there), and the law's sweep runs on array views after them (the exact Dahl/LuGre
+sweep, ``fast=False``, still steps every node).
+
 :func:`_kernel` advances a run by a number of steps (single thread,
 ``error_model="numpy"``, branch-light node loops that LLVM vectorises for the
 static laws and, on the fast path, the dynamic ones). Its numpy twin is
