@@ -27,6 +27,7 @@ import's "already there" check) is safe against concurrent writers.
 from __future__ import annotations
 
 import contextlib
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -315,12 +316,27 @@ class SqliteBackend(Backend):
             self.set_wal()
 
     def set_wal(self) -> None:
-        """Switch the file to WAL mode (outside any transaction)."""
-        try:
-            raw = self.conn.connection.driver_connection
-            mode = raw.execute("PRAGMA journal_mode = WAL").fetchone()[0]
-        except Exception as exc:  # sqlite3.Error through the raw connection
-            raise DatabaseError(f"cannot switch {self.label} to WAL mode: {exc}") from None
+        """Switch the file to WAL mode (outside any transaction), waiting up to ``timeout``.
+
+        The switch needs the file's exclusive lock, and SQLite does not wait for it
+        (no busy handler) while another connection holds the write lock of a file still
+        in rollback-journal mode: it answers "database is locked" at once. That happens
+        when processes race to create one file. So a locked or busy answer is retried,
+        with a growing pause (5 ms … 100 ms), until ``timeout`` has passed.
+        """
+        raw = self.conn.connection.driver_connection
+        deadline = time.monotonic() + self.timeout
+        pause = 0.005
+        while True:
+            try:
+                mode = raw.execute("PRAGMA journal_mode = WAL").fetchone()[0]
+                break
+            except Exception as exc:  # sqlite3.Error through the raw connection
+                busy = any(w in str(exc).lower() for w in ("locked", "busy"))
+                if not busy or time.monotonic() + pause > deadline:
+                    raise DatabaseError(f"cannot switch {self.label} to WAL mode: {exc}") from None
+                time.sleep(pause)
+                pause = min(2.0 * pause, 0.1)
         if str(mode).lower() != "wal":
             raise DatabaseError(f"cannot switch {self.label} to WAL mode (journal mode {mode!r})")
 

@@ -77,11 +77,13 @@ FITTER = textwrap.dedent("""
     from aotfit.cli import main
     target, shared, own, ready, go = sys.argv[1:6]
     def run(*args):
+        # standalone_mode=False returns the exit code of an error (2) instead of raising
         try:
-            main(["fit", shared, own, "--model", "coulomb", "--method", "lsq", *args],
-                 standalone_mode=False)
+            code = main(["fit", shared, own, "--model", "coulomb", "--method", "lsq", *args],
+                        standalone_mode=False)
         except SystemExit as exc:
-            assert not exc.code, exc.code
+            code = exc.code
+        assert not code, f"aotfit fit exited with {code}"
     run("--no-db", "--json")  # compile the kernels before the race
     open(ready, "w").close()
     while not os.path.exists(go):

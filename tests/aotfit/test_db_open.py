@@ -9,6 +9,8 @@ from __future__ import annotations
 import shutil
 import socket
 import sqlite3
+import threading
+import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -17,6 +19,7 @@ import sqlalchemy as sa
 
 from aotfit.db import APPLICATION_ID, SCHEMA_VERSION, Database, redact
 from aotfit.db import tables as t
+from aotfit.db.backend import connect
 from aotfit.db.target import parse_target
 from aotfit.errors import DatabaseError
 from tests.aotfit.dbcases import DATA, log_desc
@@ -36,6 +39,59 @@ def test_new_sqlite_file_is_marked_and_in_wal_mode(tmp_path: Path) -> None:
     con.close()
     with Database(path, create=False) as d:  # reopening keeps the data
         assert d.list_fits() == [] and d.migrated_from is None
+
+
+def _holding_the_write_lock(path: Path) -> sqlite3.Connection:
+    """A connection holding the write lock of a file still in rollback-journal mode
+    (what a process that is creating the file holds)."""
+    con = sqlite3.connect(path, isolation_level=None, check_same_thread=False)
+    con.execute("BEGIN IMMEDIATE")
+    con.execute("CREATE TABLE other (x)")
+    return con
+
+
+def test_wal_switch_waits_for_a_writer_of_a_rollback_journal_file(tmp_path: Path) -> None:
+    """Processes racing to create one file: SQLite refuses the WAL switch at once there
+    (no busy handler), so the backend retries it until its timeout."""
+    path = tmp_path / "race.sqlite"
+    holder = _holding_the_write_lock(path)
+    probe = sqlite3.connect(path, isolation_level=None, timeout=5)
+    t0 = time.monotonic()
+    with pytest.raises(sqlite3.OperationalError, match="locked"):
+        probe.execute("PRAGMA journal_mode = WAL")  # the refusal, without waiting
+    assert time.monotonic() - t0 < 1.0
+    probe.close()
+    b = connect(parse_target(str(path)), timeout=10)
+    try:
+        release = threading.Timer(0.3, holder.execute, ("COMMIT",))
+        t0 = time.monotonic()
+        release.start()
+        b.set_wal()
+        waited = time.monotonic() - t0
+    finally:
+        release.join()
+        b.close()
+        holder.close()
+    assert waited >= 0.25, waited
+    con = sqlite3.connect(path)
+    assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+    con.close()
+
+
+def test_wal_switch_gives_up_after_its_timeout(tmp_path: Path) -> None:
+    path = tmp_path / "held.sqlite"
+    holder = _holding_the_write_lock(path)
+    b = connect(parse_target(str(path)), timeout=0.3)
+    t0 = time.monotonic()
+    try:
+        with pytest.raises(
+            DatabaseError, match=r"cannot switch .* to WAL mode: database is locked"
+        ):
+            b.set_wal()
+    finally:
+        b.close()
+        holder.close()
+    assert 0.2 <= time.monotonic() - t0 < 3.0
 
 
 def test_new_database_records_its_version(target: str) -> None:
