@@ -32,7 +32,11 @@ def sample_parameter_sets(pset: Mapping[str, Any], n: int, seed: int = 0) -> lis
     """``n`` parameter sets drawn from the set's covariance, truncated to the bounds.
 
     Returns copies of ``pset`` with drawn values. A set without a covariance
-    cannot be sampled: ``ValueError``.
+    cannot be sampled: ``ValueError``. A joint fit of G replicate logs with the
+    ``replicate`` term (``stribeck+replicate+viscous``) has rep_1 … rep_{G−1} in its
+    covariance: they are drawn with the rest (bounds of the model bound to G logs),
+    so the shared parameters keep their fitted joint distribution; the wall ignores
+    them.
     """
     from aotfit.models import parse_spec
 
@@ -46,7 +50,18 @@ def sample_parameter_sets(pset: Mapping[str, Any], n: int, seed: int = 0) -> lis
             f"{pset.get('combo', 'parameter set')}: the covariance is not finite "
             "(a parameter is not identifiable); refit before sampling"
         )
-    specs = {p.name: p for p in parse_spec(pset["model"]).param_specs}
+    # a joint fit of G logs with the replicate term varies rep_1 … rep_{G-1} too: the model
+    # bound to G logs has their bounds (the wall drops them, so their draws only keep
+    # the shared parameters' joint distribution, as fitted, and rep_G = −Σ the others)
+    n_free_rep = sum(1 for k in names if k.startswith("rep_"))
+    model = parse_spec(pset["model"]).bound(n_free_rep + 1)
+    specs = {p.name: p for p in model.param_specs}
+    unknown = [k for k in names if k not in specs or k not in pset["params"]]
+    if unknown:
+        raise ValueError(
+            f"{pset.get('combo', 'parameter set')}: the covariance names {unknown}, which "
+            f"{pset['model']!r} fitted to {n_free_rep + 1} log(s) does not have"
+        )
     mean = np.array([_val(pset["params"][k]) for k in names])
     lo = np.array([specs[k].lower for k in names])
     hi = np.array([specs[k].upper for k in names])
@@ -67,6 +82,11 @@ def sample_parameter_sets(pset: Mapping[str, Any], n: int, seed: int = 0) -> lis
         }
         for k, xv in zip(names, x):
             params[k]["value"] = float(xv)
+        last = f"rep_{n_free_rep + 1}"
+        if n_free_rep and last in params:  # the derived deviation follows the drawn ones
+            params[last]["value"] = -float(
+                sum(params[f"rep_{g}"]["value"] for g in range(1, n_free_rep + 1))
+            )
         out.append({**pset, "params": params})
     return out
 

@@ -137,6 +137,37 @@ def test_sampling_respects_bounds_and_covariance():
         sample_parameter_sets(STRIBECK, 3)
 
 
+def test_sampling_a_joint_fit_of_replicates_draws_their_deviations_too(case):
+    # the models the diagnosis asks for on the bundled WBM logs are joint fits with the
+    # replicate term: their covariance holds rep_1 … rep_{G-1}, which the unbound
+    # model does not have (aotsim wob --samples failed on them with a KeyError)
+    from aotfit import synth
+    from aotfit.identify import fit
+
+    # (no parameter at a bound here, so the truncation leaves the spread of mu_c as fitted)
+    truth = dict(mu_c=0.2, mu_s=0.28, v_s=1e-3, delta=1.0)
+    logs = [
+        synth.tribometer("stribeck", truth | {"mu_c": mu}, seed=s, noise=0.01, stage_duration=6.0)
+        for s, mu in ((1, 0.19), (2, 0.2), (3, 0.21))
+    ]
+    pset = fit("stribeck+replicate", logs, seed=0).to_dict()
+    assert [n for n in pset["covariance"]["names"] if n.startswith("rep_")] == ["rep_1", "rep_2"]
+    draws = sample_parameter_sets(pset, 200, seed=4)
+    reps = np.array([[d["params"][f"rep_{g}"]["value"] for g in (1, 2, 3)] for d in draws])
+    assert np.allclose(reps.sum(axis=1), 0.0, atol=1e-15)  # rep_3 = -(rep_1 + rep_2)
+    assert np.std(reps[:, 0]) > 0  # drawn, not held
+    names = pset["covariance"]["names"]
+    cov = np.array(pset["covariance"]["matrix"], float)
+    i = names.index("mu_c")
+    mu_c = np.array([d["params"]["mu_c"]["value"] for d in draws])
+    assert np.std(mu_c) == pytest.approx(np.sqrt(cov[i, i]), rel=0.2)
+    table = combo_wob(case, {"G105/WBM/shale": pset}, samples=2, seed=0, band=False)
+    assert table.rows[0].samples == 2 and table.rows[0].delta_wob_lo_N is not None
+    broken = dict(pset, covariance=dict(pset["covariance"], names=[*names[:-1], "zeta"]))
+    with pytest.raises(ValueError, match="zeta"):
+        sample_parameter_sets(broken, 3)
+
+
 @pytest.mark.slow
 def test_delta_wob_interval_shrinks_as_the_fit_noise_falls(case):
     from aotfit import synth
