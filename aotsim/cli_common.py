@@ -14,12 +14,47 @@ from typing import Any, Mapping, Sequence
 
 import click
 
-__all__ = ["SET_OPTION_HELP", "parse_sets", "apply_sets", "load_law", "run_band"]
+__all__ = [
+    "SET_OPTION_HELP",
+    "THREADS_OPTION_HELP",
+    "parse_sets",
+    "apply_sets",
+    "where_to_run",
+    "load_law",
+    "run_band",
+]
 
 SET_OPTION_HELP = (
     "Override a case key, KEY=VALUE with units as in sweep --vary (repeatable), "
     "e.g. oscillator.frequency=20Hz or oscillator.excitation=study."
 )
+
+
+THREADS_OPTION_HELP = (
+    "Run the scenarios on N threads in this process (the solver releases the GIL: "
+    "no cluster to start, no data to ship; not with --workers or --scheduler)."
+)
+
+
+def where_to_run(
+    workers: int | None, scheduler: str | None, threads: int | None
+) -> tuple[int | None, str | None]:
+    """(workers, scheduler) for :func:`aotsim.runner.execute` from the command's options.
+
+    ``--threads N`` is ``scheduler="threads"`` with N workers; given with ``--workers``
+    or ``--scheduler`` it is a usage error (exit 2), since the two say different things.
+    """
+    if threads is None:
+        return workers, scheduler
+    ctx = click.get_current_context()
+    given = [
+        f"--{name}"
+        for name in ("workers", "scheduler")
+        if ctx.get_parameter_source(name) not in (None, click.core.ParameterSource.DEFAULT)
+    ]
+    if given:
+        raise click.UsageError(f"--threads runs here on threads: leave out {', '.join(given)}")
+    return threads, "threads"
 
 
 def parse_sets(items: Sequence[str]) -> dict[str, Any]:

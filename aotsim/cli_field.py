@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 
 from aotfit.jsonout import dumps as _dump
-from aotsim.cli_common import SET_OPTION_HELP
+from aotsim.cli_common import SET_OPTION_HELP, THREADS_OPTION_HELP
 
 
 def load_sets(db_path: str | None, params_file: str | None, model: str | None) -> tuple[dict, str]:
@@ -194,6 +194,7 @@ def format_wob_table(table) -> str:
     help="Dask worker processes (0: run here, serially).",
 )
 @click.option("--scheduler", help="Address of a running Dask scheduler.")
+@click.option("--threads", type=click.IntRange(min=1), metavar="N", help=THREADS_OPTION_HELP)
 @click.option("--report", type=click.Path(dir_okay=False), help="Write an HTML report.")
 @click.option("--set", "sets_", multiple=True, metavar="KEY=VALUE", help=SET_OPTION_HELP)
 @click.option(
@@ -214,6 +215,7 @@ def wob(
     seed,
     workers,
     scheduler,
+    threads,
     report,
     sets_,
     band,
@@ -222,9 +224,10 @@ def wob(
     """ΔWOB on CASE for every steel–fluid–rock combination with a fit, with its band."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
-    from aotsim.cli_common import apply_sets
+    from aotsim.cli_common import apply_sets, where_to_run
     from aotsim.combos import combo_wob
 
+    workers, scheduler = where_to_run(workers, scheduler, threads)
     for c in combos:
         parse_combo(c)
     case = apply_sets(load_case(case_file), sets_)
@@ -281,6 +284,7 @@ def wob(
     help="Worker processes of a local Dask cluster (default: CPU count; 0: serial).",
 )
 @click.option("--scheduler", help="Address of a running Dask scheduler (tcp://host:8786).")
+@click.option("--threads", type=click.IntRange(min=1), metavar="N", help=THREADS_OPTION_HELP)
 @click.option(
     "--out",
     type=click.Path(dir_okay=False),
@@ -302,16 +306,19 @@ def sweep_cmd(
     model,
     workers,
     scheduler,
+    threads,
     out,
     resume,
     plots,
     as_json,
 ):
-    """Sweep oscillator (or any case) parameters on Dask; ΔWOB per point and combination."""
+    """Sweep oscillator (or any case) parameters (Dask or threads); ΔWOB per point, combination."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
+    from aotsim.cli_common import where_to_run
     from aotsim.sweep import parse_vary, plot_sweep, sweep
 
+    workers, scheduler = where_to_run(workers, scheduler, threads)
     case = load_case(case_file)
     vs = [parse_vary(v) for v in varies]
     if db_path or params_file:

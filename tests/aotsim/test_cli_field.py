@@ -91,6 +91,54 @@ def test_wob_bad_input_exit_2(db):
     assert res.exit_code == 2 and "no such database" in res.stderr
 
 
+def _without_times(doc):
+    """A command's JSON with its wall-clock fields left out (they differ between runs)."""
+    if isinstance(doc, dict):
+        return {k: _without_times(v) for k, v in doc.items() if "elapsed" not in k}
+    if isinstance(doc, list):
+        return [_without_times(v) for v in doc]
+    return doc
+
+
+def test_wob_on_threads_gives_exactly_the_serial_table(db, monkeypatch):
+    import concurrent.futures
+
+    pools = []
+
+    class Spy(concurrent.futures.ThreadPoolExecutor):
+        def __init__(self, max_workers=None, **kw):
+            pools.append(max_workers)
+            super().__init__(max_workers=max_workers, **kw)
+
+    monkeypatch.setattr(concurrent.futures, "ThreadPoolExecutor", Spy)
+    serial = CliRunner().invoke(main, ["wob", SHORT, "--db", str(db), "--json"])
+    assert pools == []  # the default: serially, here
+    threads = CliRunner().invoke(main, ["wob", SHORT, "--db", str(db), "--threads", "2", "--json"])
+    assert serial.exit_code == 0 and threads.exit_code == 0, threads.output
+    assert pools == [2, 2]  # the nominal runs, then the bands' cases, on two threads
+    a, b = json.loads(serial.stdout), json.loads(threads.stdout)
+    assert len(a["rows"]) == 2 and all(r["band"]["cases"] for r in a["rows"])
+    assert _without_times(a) == _without_times(b)  # rows and bands bit for bit
+
+
+@pytest.mark.parametrize(
+    "extra, says",
+    [
+        (["--threads", "2", "--workers", "2"], "leave out --workers"),
+        (["--threads", "2", "--scheduler", "tcp://127.0.0.1:1"], "leave out --scheduler"),
+        (["--threads", "0"], "--threads"),
+    ],
+)
+@pytest.mark.parametrize("command", ["wob", "sweep"])
+def test_threads_with_another_place_to_run_exits_2(db, tmp_path, command, extra, says):
+    args = [command, SHORT, "--db", str(db), *extra]
+    if command == "sweep":
+        args += ["--vary", "oscillator.frequency=10Hz", "--out", str(tmp_path / "s.csv")]
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 2 and says in res.stderr, res.output
+    assert "Traceback" not in res.output and not (tmp_path / "s.csv").exists()
+
+
 def test_sweep_json_and_csv(db, tmp_path):
     out = tmp_path / "s.csv"
     res = CliRunner().invoke(
@@ -119,6 +167,30 @@ def test_sweep_json_and_csv(db, tmp_path):
     assert doc["rows"][1]["delta_wob_N"] > doc["rows"][0]["delta_wob_N"]
     assert out.exists() and len(out.read_text().splitlines()) == 3
     assert doc["plots"] and Path(doc["plots"][0]).exists()
+    res = CliRunner().invoke(
+        main,
+        [
+            "sweep",
+            SHORT,
+            "--vary",
+            "oscillator.force_amplitude=10kN:20kN:2",
+            "--db",
+            str(db),
+            "--combo",
+            "G105/OBM/shale",
+            "--threads",
+            "2",
+            "--out",
+            str(tmp_path / "t.csv"),
+            "--json",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    on_threads = json.loads(res.stdout)["rows"]
+    key = lambda r: r["oscillator.force_amplitude"]  # noqa: E731  (any finishing order)
+    assert _without_times(sorted(on_threads, key=key)) == _without_times(
+        sorted(doc["rows"], key=key)
+    )
     res = CliRunner().invoke(
         main,
         [
