@@ -141,25 +141,20 @@ def test_threads_with_another_place_to_run_exits_2(db, tmp_path, command, extra,
 
 def test_sweep_json_and_csv(db, tmp_path):
     out = tmp_path / "s.csv"
+    two_points = [
+        "sweep",
+        SHORT,
+        "--vary",
+        "oscillator.force_amplitude=10kN:20kN:2",
+        "--db",
+        str(db),
+        "--combo",
+        "G105/OBM/shale",
+        "--json",
+    ]
     res = CliRunner().invoke(
         main,
-        [
-            "sweep",
-            SHORT,
-            "--vary",
-            "oscillator.force_amplitude=10kN:20kN:2",
-            "--db",
-            str(db),
-            "--combo",
-            "G105/OBM/shale",
-            "--workers",
-            "0",
-            "--out",
-            str(out),
-            "--plots",
-            str(tmp_path / "plots"),
-            "--json",
-        ],
+        [*two_points, "--workers", "0", "--out", str(out), "--plots", str(tmp_path / "plots")],
     )
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
@@ -168,22 +163,7 @@ def test_sweep_json_and_csv(db, tmp_path):
     assert out.exists() and len(out.read_text().splitlines()) == 3
     assert doc["plots"] and Path(doc["plots"][0]).exists()
     res = CliRunner().invoke(
-        main,
-        [
-            "sweep",
-            SHORT,
-            "--vary",
-            "oscillator.force_amplitude=10kN:20kN:2",
-            "--db",
-            str(db),
-            "--combo",
-            "G105/OBM/shale",
-            "--threads",
-            "2",
-            "--out",
-            str(tmp_path / "t.csv"),
-            "--json",
-        ],
+        main, [*two_points, "--threads", "2", "--out", str(tmp_path / "t.csv")]
     )
     assert res.exit_code == 0, res.output
     on_threads = json.loads(res.stdout)["rows"]
