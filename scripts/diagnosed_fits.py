@@ -10,7 +10,9 @@ For every steel–fluid–rock combination of ``datasets/logs/tribometer``:
 3. that model fitted to the three replicates jointly, stored in a fresh SQLite
    database, and exported (``aotfit db export --all``) with each set's replicate
    verdicts under ``provenance.extra.diagnosis`` and the fitted speed range (the largest
-   |v| of the fitted logs) as ``constants.v_max``.
+   |v| of the fitted logs) as ``constants.v_max``; every log path in it relative to the
+   repository (the database keeps the paths of the machine that fitted, a golden file
+   must not: a clone elsewhere has no such folder).
 
 The export is ``tests/aotsim/data/diagnosed_fits.json`` (read by
 ``tests/aotsim/test_validation.py::test_c_with_the_models_the_diagnosis_asks_for``).
@@ -52,6 +54,28 @@ def annotate(doc: dict, verdicts: dict[str, list[dict]] | None = None) -> dict:
         if verdicts is not None:
             s["provenance"].setdefault("extra", {})["diagnosis"] = verdicts[combo]
     return doc
+
+
+def relative_paths(node, root: Path = ROOT):
+    """Every ``"path"`` value under ``root`` made relative to it (POSIX form), in place.
+
+    The export carries each fitted log's path as the fitting machine saw it (absolute);
+    a golden file holds the repository-relative path instead. Paths outside ``root`` are
+    left as they are. Returns ``node``.
+    """
+    if isinstance(node, dict):
+        for key, value in node.items():
+            if key == "path" and isinstance(value, str) and Path(value).is_absolute():
+                try:
+                    node[key] = Path(value).resolve().relative_to(root.resolve()).as_posix()
+                except ValueError:
+                    pass
+            else:
+                relative_paths(value, root)
+    elif isinstance(node, list):
+        for item in node:
+            relative_paths(item, root)
+    return node
 
 
 def main() -> None:
@@ -101,6 +125,7 @@ def main() -> None:
                 )
             doc = json.loads(db.export("json", all_fits=True))
     annotate(doc, verdicts)
+    relative_paths(doc)
     doc["note"] = (
         "Each bundled combination fitted with the model aotfit diagnose asks for, starting "
         "from stribeck on each replicate (scripts/diagnosed_fits.py)."
