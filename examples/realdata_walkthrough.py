@@ -1,6 +1,7 @@
 """The identify -> diagnose loop on a real reciprocating test, read exactly as published.
 
-The file is FrictionModels.jl's example data (MIT, see ``../shared/realdata/README.md``):
+The file is FrictionModels.jl's example data (MIT), bundled as published in
+``datasets/real/`` (see its README for the source and the licence notice):
 42 579 rows at 200 Hz, tab-separated, ``Time [s]  Normal [uN]  Position [mm]
 Friction [uN]``, with the friction force recorded in the opposite sign to aotkit's
 convention. This script does what ``aotfit explain FILE --model coulomb`` does:
@@ -19,7 +20,6 @@ Run: ``python examples/realdata_walkthrough.py [OUT_DIR] [--max-steps N]``
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from aotfit.diagnose import explain
@@ -27,12 +27,10 @@ from aotfit.logs import read_log
 from aotfit.report import format_diagnosis, format_step, write_pngs, write_report
 
 REPO = Path(__file__).resolve().parents[1]
-FILE = REPO.parent / "shared" / "realdata" / "frictionmodels_test_data_2.txt"
+FILE = REPO / "datasets" / "real" / "frictionmodels_test_data_2.txt"
 
 
 def main(out: Path, max_steps: int) -> dict:
-    if not FILE.exists():
-        sys.exit(f"{FILE}: not found (the shared real data sit beside the checkout)")
     out.mkdir(parents=True, exist_ok=True)
     log = read_log(FILE)  # exactly what `aotfit explain FILE` reads
     for w in log.warnings:

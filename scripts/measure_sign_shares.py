@@ -8,8 +8,8 @@ what ``auto`` does with it. Logs:
 - synthetic logs of :mod:`aotfit.synth`: Stribeck tribometer, Dahl shaker logs with
   a pre-sliding distance (mu_c N / sigma0) of 10 % to 300 % of the vibration
   amplitude, from rest and sliding, and a LuGre shaker log;
-- the shared real file ``../shared/realdata/frictionmodels_test_data_2.txt``, read
-  as published (when it is there).
+- the real file ``datasets/real/frictionmodels_test_data_2.txt`` (bundled as
+  published).
 
 Run from the repository root: ``.venv/bin/python scripts/measure_sign_shares.py``.
 The output is quoted in ``docs/log-format.md`` (*Sign rule*).
@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SHARED = ROOT.parent / "shared" / "realdata" / "frictionmodels_test_data_2.txt"
+REAL = ROOT / "datasets" / "real" / "frictionmodels_test_data_2.txt"
 
 
 def _line(label: str, log) -> str:
@@ -71,10 +71,7 @@ def main() -> int:
         print(_line(str(path.relative_to(ROOT)), read_log(path)))
     for label, log in _synthetic():
         print(_line(label, log))
-    if SHARED.exists():
-        print(_line("../shared/realdata/frictionmodels_test_data_2.txt", read_log(SHARED)))
-    else:
-        print(f"(no {SHARED})")
+    print(_line(str(REAL.relative_to(ROOT)), read_log(REAL)))
     return 0
 
 

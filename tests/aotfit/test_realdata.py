@@ -1,4 +1,6 @@
-"""The published reciprocating log (../shared/realdata, FrictionModels.jl, MIT), read as published.
+"""The published real files (datasets/real/, bundled), read as published.
+
+The reciprocating log is FrictionModels.jl's example data (MIT).
 
 The file's friction force has the opposite sign to aotkit's convention and nothing says
 so; the reader must notice (``--force-sign auto``), and the identify -> diagnose loop must
@@ -15,12 +17,8 @@ from pathlib import Path
 
 import pytest
 
-REAL = Path(__file__).resolve().parents[3] / "shared" / "realdata"
-FILE = REAL / "frictionmodels_test_data_2.txt"
-
-pytestmark = pytest.mark.skipif(
-    not FILE.exists(), reason=f"{FILE} is not beside the checkout (it is in CI)"
-)
+from tests.realfiles import RECIPROCATING as FILE
+from tests.realfiles import VELOCITY_STEP
 
 
 def _aotfit(*args: str, tmp_path: Path) -> dict:
@@ -75,3 +73,18 @@ def test_as_is_keeps_the_published_sign_and_coulomb_fails(tmp_path):
     )
     assert '"flipped": true' not in json.dumps(fit["sign"])
     assert any("bound" in w for w in fit["warnings"])  # mu_c at its lower bound, as reported
+
+
+def test_the_velocity_step_reads_as_published():
+    """steadystate's sepiolite step: units in parentheses, velocity from the displacement."""
+    import numpy as np
+
+    from aotfit.logs import read_log
+
+    log = read_log(VELOCITY_STEP)
+    assert log.n_rows == 16466 and log.velocity_derived
+    assert log.provenance["columns"]["displacement"] == "Displ(microns)"
+    # the load point's 0.2 -> 2 µm/s, read from microns per second into SI
+    assert np.median(log.v[:3000]) == pytest.approx(0.2e-6, rel=0.02)
+    assert np.median(log.v[-3000:]) == pytest.approx(2.0e-6, rel=0.02)
+    assert 0.3 < np.median(log.mu) < 0.8  # a friction coefficient column, read as such
