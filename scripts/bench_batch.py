@@ -8,7 +8,7 @@ from a covariance (a made-up 5 % standard error per parameter, as the demo's
 fits carry), without the model-form band:
 
 * serially in this process (``workers=0``: one run after another);
-* on a local Dask cluster of ``--workers`` processes (``aotsim.sweep.execute``,
+* on a local Dask cluster of ``--workers`` processes (``aotsim.field.sweep.execute``,
   what ``aotsim wob --samples`` and ``aotsim sweep`` use);
 * on ``--workers`` threads in this process (``scheduler="threads"``), with the
   share of a run that holds the GIL (time outside the kernel), which bounds it.
@@ -38,7 +38,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_solver import BUNDLED_STRIBECK, CASE  # noqa: E402
 
 from aotsim.case import load_case  # noqa: E402
-from aotsim.combos import combo_wob  # noqa: E402
+from aotsim.field.combos import combo_wob  # noqa: E402
 
 
 def pset(combo: str) -> dict:
@@ -61,7 +61,7 @@ def pset(combo: str) -> dict:
 def gil_share(case, pset_: dict, combo: str) -> float:
     """Share of one run's CPU time spent outside the kernel (holding the GIL)."""
     import aotsim.solver.frontend as fe
-    from aotsim.runner import Task, run_task
+    from aotsim.field.runner import Task, run_task
 
     task = Task(0, combo, {}, combo.split("/")[1], pset_)
     kernel, inside = fe._kernel, [0.0]
@@ -123,7 +123,7 @@ def main(argv: list[str] | None = None) -> None:
     # Dask: a local cluster of worker processes, its workers' CPU time read before and after
     from dask.distributed import Client
 
-    from aotsim.runner import local_cluster
+    from aotsim.field.runner import local_cluster
 
     t = time.perf_counter()
     cluster = local_cluster(a.workers)  # what aotsim's runner starts

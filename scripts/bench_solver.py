@@ -40,7 +40,7 @@ from numba import njit  # noqa: E402
 
 from aotfit.models.fast import fast_exp, fast_exp_neg, stribeck_mu_fast  # noqa: E402
 from aotsim.case import load_case  # noqa: E402
-from aotsim.friction import WallFriction  # noqa: E402
+from aotsim.case.friction import WallFriction  # noqa: E402
 from aotsim.solver.dynamic_fast import fast_log_v, lugre_force_fast  # noqa: E402
 from aotsim.solver.kernels import JIT_HOT, _kernel  # noqa: E402
 from aotsim.solver.static_sweeps import _node_static  # noqa: E402

@@ -111,8 +111,8 @@ def main(argv: list[str] | None = None) -> None:
     a = ap.parse_args(argv)
     laws = None
     if a.params:
-        from aotsim.friction import from_parameter_set
-        from aotsim.psets import read_sets
+        from aotsim.case.friction import from_parameter_set
+        from aotsim.field.psets import read_sets
 
         latest = read_sets(None, a.params).latest
         laws = {c: from_parameter_set(s) for c, s in latest.items()}

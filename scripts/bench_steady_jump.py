@@ -37,8 +37,8 @@ from bench_solver import CASE  # noqa: E402
 
 import aotsim.solver.frontend as frontend  # noqa: E402
 from aotsim.case import load_case  # noqa: E402
-from aotsim.friction import from_parameter_set  # noqa: E402
-from aotsim.psets import read_sets  # noqa: E402
+from aotsim.case.friction import from_parameter_set  # noqa: E402
+from aotsim.field.psets import read_sets  # noqa: E402
 
 
 def _jumping(tau: float, gain: float, span_blocks: int, min_creep: float, log: list):

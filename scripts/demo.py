@@ -214,7 +214,7 @@ def main() -> None:
 
     from dask.distributed import Client
 
-    from aotsim.runner import local_cluster
+    from aotsim.field.runner import local_cluster
 
     cluster = local_cluster(args.workers)
     client = Client(cluster)
@@ -235,9 +235,9 @@ def main() -> None:
 
         _say("[2/4] ΔWOB for every combination on JHW-X (the model each diagnosis asked for)")
         from aotsim.case import load_case
-        from aotsim.cli_field import format_wob_table, write_wob_report
-        from aotsim.combos import combo_wob
-        from aotsim.psets import fit_id, read_sets
+        from aotsim.cli.field import format_wob_table, write_wob_report
+        from aotsim.field.combos import combo_wob
+        from aotsim.field.psets import fit_id, read_sets
 
         case = load_case(CASE)
         src = read_sets(str(db_path), None)
@@ -259,7 +259,7 @@ def main() -> None:
 
         n = 5 if args.full else 3
         _say(f"[3/4] sweep: force amplitude × frequency ({n} × {n}) for {SWEEP_COMBO}")
-        from aotsim.sweep import parse_vary, plot_sweep, sweep
+        from aotsim.field.sweep import parse_vary, plot_sweep, sweep
 
         varies = [
             parse_vary(f"oscillator.force_amplitude=10kN:50kN:{n}"),

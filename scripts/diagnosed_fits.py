@@ -37,7 +37,7 @@ def annotate(doc: dict, verdicts: dict[str, list[dict]] | None = None) -> dict:
     """Add each set's fitted speed range (``constants.v_max``) and the verdicts.
 
     The range is what ``aotsim`` compares the wall's sliding speed with
-    (:func:`aotsim.flags.fitted_range`); ``aotfit fit`` does not record it yet, so it is
+    (:func:`aotsim.field.flags.fitted_range`); ``aotfit fit`` does not record it yet, so it is
     read here from the fitted logs: their largest |v|.
     """
     import numpy as np

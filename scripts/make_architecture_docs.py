@@ -9,26 +9,29 @@ The leaves that nearly everything imports (errors, units, JSON helpers) are
 listed apart so that the graph shows the data flow.
 
 The graph goes between the ``<!-- graph:begin -->`` / ``<!-- graph:end -->``
-markers of docs/architecture.md; ``tests/test_layout.py`` checks that the page
+markers of docs/architecture.md, the tree of every package and module with the
+first line of its docstring between ``<!-- tree:begin -->`` / ``<!-- tree:end -->``; ``tests/test_layout.py`` checks that the page
 is current. Run: ``python scripts/make_architecture_docs.py``.
 """
 
 from __future__ import annotations
 
+import ast
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from import_graph import ROOT, import_graph  # noqa: E402
+from import_graph import PACKAGES, ROOT, import_graph  # noqa: E402
 
 DOC = ROOT / "docs" / "architecture.md"
 BEGIN, END = "<!-- graph:begin -->", "<!-- graph:end -->"
+TREE_BEGIN, TREE_END = "<!-- tree:begin -->", "<!-- tree:end -->"
 #: imported from nearly everywhere: shown as a note, not as edges
 LEAVES = ("aotfit.errors", "aotfit.jsonout", "aotsim.errors", "aotsim.units")
 
 
 def component(module: str) -> str:
-    """``aotfit.logs.parse`` -> ``aotfit.logs``; ``aotsim.cli_field`` -> ``aotsim.cli``."""
+    """``aotfit.logs.parse`` -> ``aotfit.logs``; ``aotsim.cli.field`` -> ``aotsim.cli``."""
     parts = module.split(".")
     if len(parts) == 1:
         return module
@@ -76,10 +79,41 @@ def render() -> str:
     return "\n".join(lines) + "\n"
 
 
+def summary_line(path: Path) -> str:
+    """The first paragraph of a module's docstring on one line (empty when it has none)."""
+    doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
+    return " ".join(doc.strip().split("\n\n")[0].split())
+
+
+def render_tree() -> str:
+    """Every package folder and module of PACKAGES, indented, with its docstring's first line."""
+    lines = ["```"]
+
+    def walk(folder: Path, depth: int) -> None:
+        pad = "    " * depth
+        init = folder / "__init__.py"
+        lines.append(f"{pad}{folder.name}/".ljust(34) + summary_line(init))
+        for f in sorted(folder.glob("*.py")):
+            if f.name != "__init__.py":
+                lines.append(f"{pad}    {f.name}".ljust(34) + summary_line(f))
+        for sub in sorted(d for d in folder.iterdir() if (d / "__init__.py").is_file()):
+            walk(sub, depth + 1)
+
+    for pkg in PACKAGES:
+        walk(ROOT / pkg, 0)
+    lines.append("```")
+    return "\n".join(lines) + "\n"
+
+
+def _between(text: str, begin: str, end: str, body: str) -> str:
+    i, j = text.index(begin), text.index(end)
+    return text[: i + len(begin)] + "\n" + body + text[j:]
+
+
 def updated(text: str) -> str:
-    """``text`` with the block between the markers replaced by :func:`render`."""
-    i, j = text.index(BEGIN), text.index(END)
-    return text[: i + len(BEGIN)] + "\n" + render() + text[j:]
+    """``text`` with the blocks between the markers replaced by :func:`render_tree` and
+    :func:`render`."""
+    return _between(_between(text, TREE_BEGIN, TREE_END, render_tree()), BEGIN, END, render())
 
 
 def main() -> None:

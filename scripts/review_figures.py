@@ -66,9 +66,9 @@ def _tool_amplitude(r: Any, case: Any) -> float:
 
 def trip_figures() -> dict[str, Any]:
     """hookload --calibrate on synthetic pick-up / slack-off trips of JHW-X (2 m grid)."""
-    from aotsim.calibrate import TripPoints, calibrate, diagnose_trips
+    from aotsim.hookload.calibrate import TripPoints, calibrate, diagnose_trips
     from aotsim.case import load_case
-    from aotsim.tripload import elements, hook_load
+    from aotsim.hookload.trip import elements, hook_load
 
     case = load_case(CASE, {"numerics.ds": "2 m"}, purpose="hookload")
     out: dict[str, Any] = {}
@@ -149,10 +149,10 @@ def findings(go: Any, sets: dict, base: Any) -> None:
 
 def main() -> None:
     from aotsim import solver
-    from aotsim.answer import field_notes, flags_for
+    from aotsim.field.answer import field_notes, flags_for
     from aotsim.case import load_case
-    from aotsim.cli_common import run_band
-    from aotsim.friction import from_case_friction, from_parameter_set
+    from aotsim.cli.common import run_band
+    from aotsim.case.friction import from_case_friction, from_parameter_set
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="review_figures.json")

@@ -21,13 +21,7 @@ ASSERTED = ("aotfit", "aotsim")
 MAX_LINES = 500
 
 #: modules allowed over MAX_LINES, with the reason (name -> reason)
-LONG_MODULES: dict[str, str] = {
-    "aotsim.case": (
-        "one job, a case file read into plain objects: the table of keys with their "
-        "units and defaults, the builders that read it and the Case object (overrides, "
-        "replace) belong together; 717 lines with the hook-load-only reading and the pump (issue 9)"
-    ),
-}
+LONG_MODULES: dict[str, str] = {}
 
 #: import cycles known and being fixed elsewhere: members -> reason
 KNOWN_CYCLES: dict[frozenset[str], str] = {}
@@ -55,11 +49,11 @@ def _cycle_path(graph: dict[str, set[str]], comp: frozenset[str]) -> str:
 
 def test_graph_sees_the_known_edges():
     g = import_graph()
-    assert "aotsim.wob" in g["aotsim.solver.frontend"]
+    assert "aotsim.solver.wob" in g["aotsim.solver.frontend"]
     assert "aotsim.solver.kernels" in g["aotsim.solver.numpy_twin"]
-    assert "aotsim.solver" in g["aotsim.runner"]  # a lazy import inside a function counts
+    assert "aotsim.solver" in g["aotsim.field.runner"]  # a lazy import inside a function counts
     # TYPE_CHECKING-only imports do not
-    assert "aotsim.friction" not in g["aotsim.solver.kernels"]
+    assert "aotsim.case.friction" not in g["aotsim.solver.kernels"]
 
 
 def test_no_import_cycles():

@@ -7,7 +7,8 @@ the commit, so CI on that machine cannot see them:
   .venv`` then fails with "File exists");
 * a tracked file that ``.gitignore`` ignores (the ignore rule and the index disagree:
   ``.venv/`` does not match a link, which git sees as a file);
-* an absolute path of the machine in a tracked text file (``<the checkout>/datasets/...``, written out):
+* an absolute path of the machine in a tracked text file
+  (``<the checkout>/datasets/...``, written out):
   golden and bundled files carry paths relative to the repository.
 
 Outside a git checkout (an unpacked sdist) the tracked files are not known: the checks
@@ -115,7 +116,9 @@ def test_a_venv_in_any_form_is_ignored():
     res = subprocess.run(
         ["git", "check-ignore", "-q", "--no-index", ".venv"], cwd=ROOT, capture_output=True
     )
-    assert res.returncode == 0, ".gitignore must ignore '.venv' (no trailing slash: a link is a file)"
+    assert res.returncode == 0, (
+        ".gitignore must ignore '.venv' (no trailing slash: a link is a file)"
+    )
 
 
 def test_no_tracked_text_holds_an_absolute_path_of_a_checkout():

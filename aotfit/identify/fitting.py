@@ -67,7 +67,7 @@ def fitted_speed_range(data: FitData) -> dict[str, float]:
     vouch for), ``v_min`` the 5th percentile of |v| over the samples faster than the
     velocity resolution ``v_eps`` (a reversal passes through zero; the slowest stage
     or the slow part of a stroke is what was measured). ``aotsim`` compares them with
-    the wall's sliding speeds to flag extrapolated terms (:mod:`aotsim.flags`).
+    the wall's sliding speeds to flag extrapolated terms (:mod:`aotsim.field.flags`).
     """
     speed = np.abs(data.series.v)
     if speed.size == 0:

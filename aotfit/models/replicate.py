@@ -17,7 +17,7 @@ so the factors average to one and the shared parameters keep their meaning
 the term has no parameters and does nothing.
 
 The solver never sees the term: the field answer uses the mean replicate
-(:mod:`aotsim.friction` drops it).
+(:mod:`aotsim.case.friction` drops it).
 """
 
 from __future__ import annotations

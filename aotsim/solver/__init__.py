@@ -30,9 +30,9 @@ Where things live (each module imports only the ones above it):
 ``frontend.py``    :func:`simulate` a problem, :func:`run` a case
 =================  ==========================================================
 
-The result (:class:`aotsim.wob.SimResult`, the names of the recorded signals
-:data:`RECORD_FIELDS`) is built by :func:`aotsim.wob.build_result`; the solver
-imports :mod:`aotsim.wob`, never the other way round.
+The result (:class:`aotsim.solver.wob.SimResult`, the names of the recorded signals
+:data:`RECORD_FIELDS`) is built by :func:`aotsim.solver.wob.build_result`; the solver
+imports :mod:`aotsim.solver.wob`, never the other way round.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ from aotsim.solver.problem import (  # noqa: F401  (MODES: public, not in __all_
 )
 from aotsim.solver.state import _arrays, _State  # noqa: F401
 from aotsim.solver.steady_rule import CREEP_TOL  # noqa: F401
-from aotsim.wob import RECORD_FIELDS
+from aotsim.solver.wob import RECORD_FIELDS
 
 __all__ = [
     "SolverOptions",

@@ -1,10 +1,10 @@
 """The discretised string: lumped nodes joined by links (:class:`Chain`).
 
-* lumped-mass nodes on the grid of :meth:`aotsim.well.Well.nodes`; node i
+* lumped-mass nodes on the grid of :meth:`aotsim.case.well.Well.nodes`; node i
   carries the half elements on both sides (mass m_i, length ℓ_i, loads over
   ℓ_i); element stiffness EA/Δs with EA of the element's midpoint;
 * the oscillator node is split into an upper and a lower face joined by the
-  tool spring K (:mod:`aotsim.oscillator`).
+  tool spring K (:mod:`aotsim.case.oscillator`).
 
 :func:`build_chain` discretises a case's well, string and fluid;
 :func:`straight_chain` a uniform straight string for verification problems.
@@ -81,10 +81,10 @@ def build_chain(
 
     Parameters
     ----------
-    well : aotsim.well.Well
-    string : aotsim.string.DrillString
+    well : aotsim.case.well.Well
+    string : aotsim.case.string.DrillString
         Sections from the bit up (the top section fills to the hook).
-    fluid : aotsim.string.Fluid
+    fluid : aotsim.case.string.Fluid
     ds : float
         Largest node spacing [m].
     length : float, optional
@@ -96,7 +96,7 @@ def build_chain(
         buoyancy factor of the pipe there), and the dashpot across the spring
         [N·s/m].
     """
-    from aotsim.oscillator import tool_node
+    from aotsim.case.oscillator import tool_node
 
     L = well.total_depth if length is None else float(length)
     wn = well.nodes(ds, L)
@@ -200,8 +200,8 @@ def straight_chain(
     ``q`` defaults to g·linear_mass (no buoyancy); ``steel_wave_speed``
     defaults to √(EA/m), the string's own wave speed.
     """
-    from aotsim.string import DrillString, Fluid, Section
-    from aotsim.well import Well
+    from aotsim.case.string import DrillString, Fluid, Section
+    from aotsim.case.well import Well
 
     area = math.pi / 4.0 * od**2
     rho = linear_mass / area

@@ -48,7 +48,7 @@ def contact_updater(pb: Any, consts: tuple) -> Callable[[Any], None] | None:
     """A callable ``update(state)`` for the end of a block, or None when N stays frozen."""
     if not getattr(pb, "update_contact", False) or pb.contact == "study":
         return None
-    from aotsim.hookload import contact_force
+    from aotsim.hookload.static import contact_force
 
     ch, wf, dt = pb.chain, pb.friction, pb.dt
     hook_pre = pb.steady.hookload if pb.drive.hook_load is None else pb.drive.hook_load

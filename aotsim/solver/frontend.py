@@ -2,7 +2,7 @@
 
 ``run(case, params, options)`` builds the problem
 (:func:`~aotsim.solver.problem.problem_from_case`), simulates it and
-post-processes the result (:func:`aotsim.wob.build_result`).
+post-processes the result (:func:`aotsim.solver.wob.build_result`).
 ``simulate(problem, backend)`` packs the problem's arrays
 (:mod:`aotsim.solver.state`), steps them in chunks with the numba kernel
 (:mod:`aotsim.solver.kernels`) or its numpy twin
@@ -19,7 +19,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from aotsim.errors import SimulationError
-from aotsim.friction import WallFriction
+from aotsim.case.friction import WallFriction
 from aotsim.solver.contact import contact_updater
 from aotsim.solver.kernels import V_BLOWUP, _kernel
 from aotsim.solver.numpy_twin import _numpy_steps
@@ -27,7 +27,7 @@ from aotsim.solver.options import SolverOptions
 from aotsim.solver.problem import Problem, problem_from_case
 from aotsim.solver.state import _arrays, _State
 from aotsim.solver.steady_rule import fixed_window, steady_window
-from aotsim.wob import SimResult, build_result
+from aotsim.solver.wob import SimResult, build_result
 
 __all__ = ["simulate", "run"]
 
@@ -128,14 +128,14 @@ def run(
     progress: Callable[[int], None] | None = None,
     **kw: Any,
 ) -> SimResult:
-    """Simulate a case and return a :class:`~aotsim.wob.SimResult`.
+    """Simulate a case and return a :class:`~aotsim.solver.wob.SimResult`.
 
     Parameters
     ----------
     case : aotsim.case.Case
     params : mapping or WallFriction, optional
         An aotfit parameter set ``{"model": ..., "params": {...}, ...}`` (lab
-        values, carried to the wall by :mod:`aotsim.friction`), or a ready
+        values, carried to the wall by :mod:`aotsim.case.friction`), or a ready
         :class:`WallFriction`; default the case's ``[friction]`` table.
     options : SolverOptions, optional
         Overrides of the case's numerics and the run mode; keyword arguments

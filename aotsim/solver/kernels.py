@@ -80,7 +80,7 @@ from aotsim.solver.stribeck_table import stribeck_table
 from aotsim.solver.tool_balance import _tool_balance
 
 if TYPE_CHECKING:
-    from aotsim.friction import WallFriction
+    from aotsim.case.friction import WallFriction
 
 __all__ = [
     "JIT",
@@ -107,7 +107,7 @@ V_BLOWUP = 1.0e3
 #          −WOB and −hook load are added to a working copy each step
 #   bn     b·N·ℓ: the velocity change a unit friction coefficient cancels in a step
 #   tab    the Stribeck table of the run (LEVEL_STRIBECK_TABLE), else a dummy
-#   rec    recorded rows, one column per name of aotsim.wob.RECORD_FIELDS (in order)
+#   rec    recorded rows, one column per name of aotsim.solver.wob.RECORD_FIELDS (in order)
 _NO_TABLE = np.zeros(12)
 
 

@@ -24,8 +24,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from aotsim.errors import CaseError, UnstableStepError
-from aotsim.friction import WallFriction, from_case_friction, from_parameter_set
-from aotsim.oscillator import EXCITATIONS
+from aotsim.case.friction import WallFriction, from_case_friction, from_parameter_set
+from aotsim.case.oscillator import EXCITATIONS
 from aotsim.solver.chain import Chain, build_chain
 from aotsim.solver.kernels import _level_code, _level_mu, _level_table
 from aotsim.solver.options import SolverOptions
@@ -50,7 +50,7 @@ class Drive:
     """Operating conditions: ROP, WOB, excitation, fluid flow, boundary mode.
 
     ``excitation`` is where F_e = F_0·sin(2πft) acts at the tool
-    (:data:`aotsim.oscillator.EXCITATIONS`): ``"pressure_pair"`` −F_e on the
+    (:data:`aotsim.case.oscillator.EXCITATIONS`): ``"pressure_pair"`` −F_e on the
     upper face and +F_e on the lower one, ``"study"`` +F_e on the upper face.
     """
 
@@ -128,7 +128,7 @@ def steady_state(
     (zero when v_rop = 0). The contact forces found here start the run (the steady
     rule then follows the mean tension, :mod:`aotsim.solver.contact`).
     """
-    from aotsim.hookload import contact_force
+    from aotsim.hookload.static import contact_force
 
     n = chain.n
     v = drive.v_rop

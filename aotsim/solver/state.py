@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from aotsim.oscillator import excitation_shares
+from aotsim.case.oscillator import excitation_shares
 from aotsim.solver.kernels import _level_code, _level_table
 from aotsim.solver.problem import Problem
-from aotsim.wob import RECORD_FIELDS
+from aotsim.solver.wob import RECORD_FIELDS
 
 __all__: list[str] = []
 

@@ -273,7 +273,7 @@ def test_the_old_sliding_start_misfits_a_log_from_rest():
 
 
 def test_fit_records_the_sliding_speeds_it_saw():
-    """constants.v_min / v_max: what aotsim compares with the wall's speeds (aotsim.flags)."""
+    """constants.v_min / v_max: what aotsim compares with the wall's speeds (aotsim.field.flags)."""
     log = synth.tribometer(
         "stribeck",
         dict(mu_c=0.25, mu_s=0.35, v_s=1e-3, delta=1.4),
@@ -285,7 +285,7 @@ def test_fit_records_the_sliding_speeds_it_saw():
     c = res.to_dict()["constants"]
     assert c["v_max"] == pytest.approx(4e-3, rel=0.02)
     assert c["v_min"] == pytest.approx(2e-4, rel=0.1)
-    from aotsim.flags import fitted_range
+    from aotsim.field.flags import fitted_range
 
     rng = fitted_range({"provenance": {"constants": c}, "constants": c})
     assert rng.v_max == pytest.approx(c["v_max"]) and rng.source == "constants.v_max"

@@ -9,12 +9,12 @@ from pathlib import Path
 
 import pytest
 
-from aotsim.band import band_cases, held_law
+from aotsim.field.band import band_cases, held_law
 from aotsim.case import load_case
-from aotsim.cli_common import parse_sets
-from aotsim.flags import extrapolated, fitted_range, level_at, unidentified
-from aotsim.friction import from_parameter_set
-from aotsim.psets import competing_fits
+from aotsim.cli.common import parse_sets
+from aotsim.field.flags import extrapolated, fitted_range, level_at, unidentified
+from aotsim.case.friction import from_parameter_set
+from aotsim.field.psets import competing_fits
 
 HERE = Path(__file__).parent
 ROOT = HERE.parents[1]

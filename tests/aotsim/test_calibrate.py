@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aotsim.calibrate import TripPoints, calibrate, diagnose_trips
+from aotsim.hookload.calibrate import TripPoints, calibrate, diagnose_trips
 from aotsim.case import load_case
 from aotsim.errors import CaseError
-from aotsim.hookload import canonical_mode, compare_measured, read_measured, static_profile
-from aotsim.tripload import elements, hook_load
+from aotsim.hookload.static import canonical_mode, compare_measured, read_measured, static_profile
+from aotsim.hookload.trip import elements, hook_load
 
 ROOT = Path(__file__).resolve().parents[2]
 JHW = ROOT / "datasets" / "wells" / "jhw-x.toml"

@@ -11,7 +11,7 @@ import pytest
 
 from aotsim.case import Numerics, build_case, load_case
 from aotsim.errors import CaseError, SimulationError, UnstableStepError
-from aotsim.string import DrillString, Fluid, Section
+from aotsim.case.string import DrillString, Fluid, Section
 
 ROOT = Path(__file__).resolve().parents[2]
 JHW_X = ROOT / "datasets" / "wells" / "jhw-x.toml"
@@ -351,7 +351,7 @@ def test_oscillator_excitation_reading_and_pump(tmp_path):
     """[oscillator] excitation / tool_mass / damping, and [pump] setting f and F_0."""
     import tomllib
 
-    from aotsim.oscillator import pump_excitation
+    from aotsim.case.oscillator import pump_excitation
     from aotsim.solver import problem_from_case
 
     raw = tomllib.loads(UNITS)

@@ -1,4 +1,5 @@
-"""Lab → wall friction (aotsim/friction.py): nuisance terms dropped, force-level sets refused."""
+"""Lab → wall friction (aotsim/case/friction.py): nuisance terms dropped, force-level sets
+refused."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from aotsim.errors import CaseError
-from aotsim.friction import from_parameter_set
+from aotsim.case.friction import from_parameter_set
 
 ROOT = Path(__file__).resolve().parents[2]
 

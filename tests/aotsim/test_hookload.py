@@ -12,9 +12,14 @@ import pytest
 
 from aotsim.case import load_case
 from aotsim.errors import CaseError
-from aotsim.hookload import compare_measured, contact_force, hookload_vs_depth, static_profile
+from aotsim.hookload.static import (
+    compare_measured,
+    contact_force,
+    hookload_vs_depth,
+    static_profile,
+)
 from aotsim.units import STANDARD_GRAVITY
-from aotsim.well import tangents
+from aotsim.case.well import tangents
 
 ROOT = Path(__file__).resolve().parents[2]
 JHW_X = ROOT / "datasets" / "wells" / "jhw-x.toml"
@@ -103,7 +108,7 @@ def test_contact_force_forms():
 
 def test_soft_string_is_the_cable_vector_balance():
     """N = |T dt/ds + q (e_z - (e_z·t) t)| for a build-and-turn arc, from tangents only."""
-    from aotsim.well import Well
+    from aotsim.case.well import Well
 
     well = Well.from_stations([0, 500, 900], [0, 0, 1.2], [0, 0, 2.0])
     n = well.nodes(0.5)
@@ -179,7 +184,7 @@ def _welleng_hookloads(case, station_step: float = 10.0) -> dict[str, float]:
 def test_within_2_percent_of_welleng_torque_drag(survey):
     case = load_case(JHW_X)
     if survey == "turning":  # a second curve that drops and a survey-defined turn
-        from aotsim.well import Well
+        from aotsim.case.well import Well
 
         rows = [(0, 0, 0), (3020, 0, 0), (3560, 90, 0), (4200, 88, 40), (5520, 91, 75)]
         md, inc, azi = (np.array(c, float) for c in zip(*rows))

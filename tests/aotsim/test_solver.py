@@ -24,8 +24,8 @@ from aotfit.models.fast import (
 from aotfit.models.static import stribeck_kernel
 from aotsim import solver
 from aotsim.errors import CaseError, SimulationError, UnstableStepError
-from aotsim.friction import WallFriction, from_parameter_set
-from aotsim.wob import build_result
+from aotsim.case.friction import WallFriction, from_parameter_set
+from aotsim.solver.wob import build_result
 
 ROOT = Path(__file__).resolve().parents[2]
 JHW = ROOT / "datasets" / "wells" / "jhw-x.toml"

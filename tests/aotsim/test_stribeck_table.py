@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aotsim.friction import WallFriction
+from aotsim.case.friction import WallFriction
 from aotsim.solver import kernels
 from aotsim.solver import stribeck_table as st
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from aotsim.case import load_case
-from aotsim.combos import ALL_COMBOS, combo_wob, sample_parameter_sets
+from aotsim.field.combos import ALL_COMBOS, combo_wob, sample_parameter_sets
 from aotsim.errors import CaseError
-from aotsim.sweep import grid, parse_vary, sweep
+from aotsim.field.sweep import grid, parse_vary, sweep
 
 SHORT = Path(__file__).with_name("data") / "short.toml"
 STRIBECK = {
@@ -189,7 +189,7 @@ def test_delta_wob_interval_shrinks_as_the_fit_noise_falls(case):
 
 
 def test_plot_axes_in_engineering_units():
-    from aotsim.sweep import _label, display
+    from aotsim.field.sweep import _label, display
 
     force = parse_vary("oscillator.force_amplitude=10kN:50kN:5")
     freq = parse_vary("oscillator.frequency=8Hz:24Hz:3")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from aotsim.errors import CaseError
-from aotsim.well import Well, minimum_curvature
+from aotsim.case.well import Well, minimum_curvature
 
 DEG = math.pi / 180.0
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from aotsim import solver
-from aotsim.friction import WallFriction
-from aotsim.wob import build_result, delta_wob, vibration_length
+from aotsim.case.friction import WallFriction
+from aotsim.solver.wob import build_result, delta_wob, vibration_length
 
 EA, RHOA, V_ROP = 4.0e8, 30.0, 0.02
 
@@ -191,7 +191,7 @@ def test_contact_force_follows_the_mean_tension_in_the_build():
     from pathlib import Path
 
     from aotsim.case import load_case
-    from aotsim.hookload import contact_force
+    from aotsim.hookload.static import contact_force
 
     case = load_case(Path(__file__).with_name("data") / "short.toml")
     on = solver.run(case)
@@ -215,7 +215,7 @@ def test_contact_force_follows_the_mean_tension_in_the_build():
 
 
 def test_buckling_check_dawson_paslay_and_warning():
-    from aotsim.buckling import critical_loads
+    from aotsim.hookload.buckling import critical_loads
 
     ch = solver.straight_chain(
         300.0, 2.0, inclination=math.pi / 2, ea=4e8, linear_mass=30.0, q=250.0, od=0.127

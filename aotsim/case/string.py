@@ -392,7 +392,7 @@ class Oscillator:
     frequency : float
         f [Hz] (with a pump: from the flow rate).
     excitation : str
-        Where F_e acts (:data:`aotsim.oscillator.EXCITATIONS`):
+        Where F_e acts (:data:`aotsim.case.oscillator.EXCITATIONS`):
         ``"pressure_pair"`` (an equal and opposite pair across the spring, the
         default) or ``"study"`` (+F_e on the upper face).
     tool_mass : float
@@ -420,7 +420,7 @@ class Oscillator:
     rated_density: float | None = None
 
     def __post_init__(self) -> None:
-        from aotsim.oscillator import EXCITATIONS
+        from aotsim.case.oscillator import EXCITATIONS
 
         _positive("distance_from_bit", self.distance_from_bit, allow_zero=True)
         _positive("stiffness", self.stiffness)
@@ -464,7 +464,7 @@ class Pump:
     ----------
     flow_rate : float
         Q [m³/s]; with the tool's rating it sets the frequency and the
-        pressure-drop amplitude (:func:`aotsim.oscillator.pump_excitation`).
+        pressure-drop amplitude (:func:`aotsim.case.oscillator.pump_excitation`).
     """
 
     flow_rate: float

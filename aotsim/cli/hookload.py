@@ -6,7 +6,7 @@ case file needs nothing else: :func:`aotsim.case.load_case` with
 direction of each point (``pick-up``, ``slack-off``, ``rotating``; a file
 without a ``mode`` column needs ``--mode``). ``--calibrate`` fits one
 friction factor per direction and, when they disagree, tests what could make
-them (:mod:`aotsim.calibrate`).
+them (:mod:`aotsim.hookload.calibrate`).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 import click
 
 from aotfit.jsonout import jsonable
-from aotsim.cli_common import SET_OPTION_HELP
+from aotsim.cli.common import SET_OPTION_HELP
 
 _TABLE_MODES = (
     ("trip_in", "slack-off"),
@@ -87,8 +87,13 @@ def hookload(
     import numpy as np
 
     from aotsim.case import load_case
-    from aotsim.cli_common import apply_sets
-    from aotsim.hookload import FIELD_NAME, compare_measured, hookload_vs_depth, read_measured
+    from aotsim.cli.common import apply_sets
+    from aotsim.hookload.static import (
+        FIELD_NAME,
+        compare_measured,
+        hookload_vs_depth,
+        read_measured,
+    )
 
     if calibrate and not measured:
         raise click.UsageError("--calibrate needs --measured")
@@ -133,8 +138,8 @@ def hookload(
         }
     out["calibration"] = out["diagnosis"] = None
     if calibrate:
-        from aotsim.calibrate import TripPoints, diagnose_trips
-        from aotsim.calibrate import calibrate as fit_directions
+        from aotsim.hookload.calibrate import TripPoints, diagnose_trips
+        from aotsim.hookload.calibrate import calibrate as fit_directions
 
         pts = TripPoints(c, read_measured(c, measured, default_mode), block_weight=block)
         out["calibration"] = fit_directions(pts)

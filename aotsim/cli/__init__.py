@@ -7,6 +7,10 @@ step, blow-up) prints one line ``aotsim: error: ...`` on stderr and exits with
 code 2, without a traceback. ``--json`` prints exactly one JSON object on stdout
 and nothing else; the progress bar appears only on a terminal and never with
 ``--json``.
+
+The commands live beside this module: :mod:`aotsim.cli.field` (``wob``, ``sweep``),
+:mod:`aotsim.cli.hookload` (``hookload``) and the options they share in
+:mod:`aotsim.cli.common`.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import sys
 import click
 
 from aotfit.jsonout import jsonable
-from aotsim.cli_common import SET_OPTION_HELP
+from aotsim.cli.common import SET_OPTION_HELP
 
 EXIT_BAD_INPUT = 2
 
@@ -73,7 +77,7 @@ def main() -> None:
 
 def _load_params(params: str | None, db: str | None, combo: str | None):
     """Wall friction from --params or --db/--combo; None → the case's [friction]."""
-    from aotsim.cli_common import load_law
+    from aotsim.cli.common import load_law
 
     return load_law(params, db, combo)[0]
 
@@ -115,13 +119,13 @@ def run(
     plots: str | None,
 ) -> None:
     """Simulate CASE with the oscillator on and report ΔWOB with its model-form band."""
-    from aotsim.answer import field_notes, flags_for
+    from aotsim.field.answer import field_notes, flags_for
     from aotsim.case import load_case
-    from aotsim.cli_common import apply_sets, load_law, run_band
-    from aotsim.flags import wall_speed
-    from aotsim.friction import from_case_friction
+    from aotsim.cli.common import apply_sets, load_law, run_band
+    from aotsim.field.flags import wall_speed
+    from aotsim.case.friction import from_case_friction
     from aotsim.solver import SolverOptions, problem_from_case, simulate
-    from aotsim.wob import build_result
+    from aotsim.solver.wob import build_result
 
     c = apply_sets(load_case(case), sets)
     wf, pset, competing = load_law(params, db, combo)
@@ -195,16 +199,13 @@ def run(
 
 
 def _add_field_commands() -> None:
-    """``wob`` and ``sweep`` live in :mod:`aotsim.cli_field` (ΔWOB per combination, sweeps),
-    ``hookload`` in :mod:`aotsim.cli_hookload` (static hook loads, trip calibration)."""
-    from aotsim.cli_field import COMMANDS
-    from aotsim.cli_hookload import hookload
+    """``wob`` and ``sweep`` live in :mod:`aotsim.cli.field` (ΔWOB per combination, sweeps),
+    ``hookload`` in :mod:`aotsim.cli.hookload` (static hook loads, trip calibration)."""
+    from aotsim.cli.field import COMMANDS
+    from aotsim.cli.hookload import hookload
 
     for cmd in (*COMMANDS, hookload):
         main.add_command(cmd)
 
 
 _add_field_commands()
-
-if __name__ == "__main__":  # pragma: no cover
-    main()

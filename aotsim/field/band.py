@@ -5,14 +5,14 @@ do the lab logs pin the parameters of this law". The band answers "what if a
 modelling choice the logs cannot test went the other way". Its cases:
 
 * **excitation reading** – the other of ``pressure_pair`` / ``study``
-  (:mod:`aotsim.oscillator`);
+  (:mod:`aotsim.case.oscillator`);
 * **extrapolated terms off** – a term the fit extrapolates to the wall's
-  speeds (:func:`aotsim.flags.extrapolated`) removed: the viscous ``c_v``;
+  speeds (:func:`aotsim.field.flags.extrapolated`) removed: the viscous ``c_v``;
 * **law held to the lab data** – when a level parameter is unidentified or the
   Stribeck decay is extrapolated: the level frozen at its value at the top of
   the fitted speed range, μ(v_top), as a Coulomb level (dynamics kept);
 * **competing fits** – every other model fitted to the same logs within
-  ΔBIC 10 of the best (:func:`aotsim.psets.competing_fits`);
+  ΔBIC 10 of the best (:func:`aotsim.field.psets.competing_fits`);
 * **tool placement ±100 m**.
 
 Cheap by construction: a case is run on a coarser grid (:data:`BAND_DS`, 2 m,
@@ -56,7 +56,7 @@ def _without(model: str, term: str) -> str:
 
 def held_law(wf: Any, v_top: float) -> Any:
     """The level frozen at μ(v_top): a Coulomb level, dynamics and viscous kept."""
-    from aotsim.flags import level_at
+    from aotsim.field.flags import level_at
 
     mu = float(level_at(wf, v_top))
     terms = ["coulomb"] + [t for t in wf.model.split("+") if t not in ("coulomb", "stribeck")]
@@ -73,7 +73,7 @@ def band_cases(
     competing: Sequence[Mapping[str, Any]] = (),
 ) -> tuple[list[BandCase], list[str]]:
     """The band's cases for one law on one case, and notes on cases left out."""
-    from aotsim.friction import from_parameter_set, set_label
+    from aotsim.case.friction import from_parameter_set, set_label
 
     notes: list[str] = []
     other = "study" if case.oscillator.excitation == "pressure_pair" else "pressure_pair"

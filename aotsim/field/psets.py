@@ -10,7 +10,7 @@ metrics).
 :func:`competing_fits` picks, for one combination, the fits the data cannot
 tell apart from the best one: fitted to the same logs (the same sha256 set)
 and target, with a BIC within :data:`DELTA_BIC` of the best of them. The
-model-form band (:mod:`aotsim.band`) runs them.
+model-form band (:mod:`aotsim.field.band`) runs them.
 """
 
 from __future__ import annotations

@@ -39,7 +39,7 @@ THREADS_OPTION_HELP = (
 def where_to_run(
     workers: int | None, scheduler: str | None, threads: int | None
 ) -> tuple[int | None, str | None]:
-    """(workers, scheduler) for :func:`aotsim.runner.execute` from the command's options.
+    """(workers, scheduler) for :func:`aotsim.field.runner.execute` from the command's options.
 
     ``--threads N`` is ``scheduler="threads"`` with N workers; given with ``--workers``
     or ``--scheduler`` it is a usage error (exit 2), since the two say different things.
@@ -60,7 +60,7 @@ def where_to_run(
 def parse_sets(items: Sequence[str]) -> dict[str, Any]:
     """``["KEY=VALUE", ...]`` → ``{KEY: SI number or text}``."""
     from aotsim.errors import CaseError
-    from aotsim.sweep import parse_vary
+    from aotsim.field.sweep import parse_vary
 
     out: dict[str, Any] = {}
     for text in items:
@@ -94,7 +94,7 @@ def load_law(
 ) -> tuple[Any, Mapping[str, Any] | None, list[dict]]:
     """(wall friction or None, the parameter set, competing fits) from --params / --db."""
     from aotsim.errors import CaseError
-    from aotsim.friction import from_parameter_set, load_params_file
+    from aotsim.case.friction import from_parameter_set, load_params_file
 
     if params and db:
         raise click.UsageError("give either --params or --db, not both")
@@ -107,7 +107,7 @@ def load_law(
         wf = from_parameter_set(pset, source=label)
         competing: list[dict] = []
         if pset.get("combo"):
-            from aotsim.psets import read_sets
+            from aotsim.field.psets import read_sets
 
             try:
                 src = read_sets(None, params)
@@ -117,7 +117,7 @@ def load_law(
                 competing = src.competing(pset["combo"], pset)
         return wf, pset, competing
     if db:
-        from aotsim.psets import read_sets
+        from aotsim.field.psets import read_sets
 
         src = read_sets(db, None)
         if combo not in src.latest:
@@ -141,8 +141,8 @@ def run_band(
 ) -> tuple[dict[str, Any], list[str]]:
     """Run the band's cases of one law here, serially; returns (band, notes)."""
     from aotsim import solver
-    from aotsim.answer import band_from_results, band_tasks
-    from aotsim.friction import from_case_friction
+    from aotsim.field.answer import band_from_results, band_tasks
+    from aotsim.case.friction import from_case_friction
 
     law = wf if wf is not None else from_case_friction(case.friction)
     cases, runs, notes = band_tasks(case, law, flags, competing)

@@ -318,7 +318,7 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
     sig = {name: rec[:, k].copy() for k, name in enumerate(RECORD_FIELDS) if name != "t"}
     buck = None
     if getattr(ch, "ei", None) is not None:
-        from aotsim.buckling import buckling_check
+        from aotsim.hookload.buckling import buckling_check
 
         buck = buckling_check(ch, st.tension, tension_avg, state.vmin, state.vmax)
         notes += buck["notes"]

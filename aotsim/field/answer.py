@@ -1,8 +1,8 @@
 """A field answer: ΔWOB with its flags and its model-form band, for ``aotsim run`` and ``wob``.
 
 :func:`flags_for` reads what the lab fit cannot vouch for at the wall from the
-nominal run (:mod:`aotsim.flags`); :func:`band_tasks` turns the band's cases
-(:mod:`aotsim.band`) into runs of :func:`aotsim.sweep.execute` (serial or on
+nominal run (:mod:`aotsim.field.flags`); :func:`band_tasks` turns the band's cases
+(:mod:`aotsim.field.band`) into runs of :func:`aotsim.field.sweep.execute` (serial or on
 Dask), and :func:`band_from_results` assembles them.
 """
 
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
-from aotsim.band import BandCase, assemble, band_cases, grid_overrides
-from aotsim.flags import extrapolated, fitted_range, unidentified
+from aotsim.field.band import BandCase, assemble, band_cases, grid_overrides
+from aotsim.field.flags import extrapolated, fitted_range, unidentified
 
 __all__ = ["flags_for", "band_tasks", "band_from_results", "field_notes"]
 

@@ -243,7 +243,7 @@ def static_profile(
     model = case.friction.contact if contact is None else contact
     if model not in CONTACT_MODELS:
         raise ValueError(f"contact model must be one of {CONTACT_MODELS}, got {model!r}")
-    from aotsim.tripload import elements
+    from aotsim.hookload.trip import elements
 
     wn, sn = case.node_grid(depth)
     # Integrate on the nodes plus every survey station and section boundary, so

@@ -27,7 +27,7 @@ of the fitted logs where it declares the motion (a shaker's
 2π·frequency·amplitude + |drive_velocity|, or a log's own ``v_max``). Without
 either the range is unknown, the speed checks are skipped and a note says so.
 The normal-load range is not checked: the wall's force-like parameters scale
-with the contact force by assumption (:mod:`aotsim.friction`), and a node's
+with the contact force by assumption (:mod:`aotsim.case.friction`), and a node's
 contact force depends on the grid spacing, so no load comparison is meaningful.
 """
 
@@ -198,7 +198,7 @@ def unidentified(
     spec = "+".join(t.strip() for t in str(pset["model"]).split("+") if t.strip() != "replicate")
     try:
         specs = {p.name: p for p in parse_spec(spec).param_specs}
-    except Exception:  # an unknown term was refused by aotsim.friction already
+    except Exception:  # an unknown term was refused by aotsim.case.friction already
         return []
     scale = (
         wf.c_v_per_n / _num(pset["params"].get("c_v")) if _num(pset["params"].get("c_v")) else None

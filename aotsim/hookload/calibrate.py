@@ -10,7 +10,7 @@ the two directions want different friction factors, something the soft-string
 model leaves out acts on the string; a true friction factor is one number for
 both directions. Each candidate effect (:data:`EFFECTS`) is refitted to both
 directions *jointly*, with one shared μ and the effect's parameter
-(:mod:`aotsim.tripload`), and scored like a missing friction term:
+(:mod:`aotsim.hookload.trip`), and scored like a missing friction term:
 
 * ΔBIC against one shared μ without an effect (BIC = n·ln(RSS/n) + k·ln n on
   the relative errors; below −10 is strong evidence);
@@ -36,8 +36,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from aotsim.hookload import FIELD_NAME, error_stats
-from aotsim.tripload import elements, hook_load
+from aotsim.hookload.static import FIELD_NAME, error_stats
+from aotsim.hookload.trip import elements, hook_load
 
 __all__ = ["EFFECTS", "BLOCKS", "TripPoints", "calibrate", "diagnose_trips"]
 
@@ -57,7 +57,7 @@ _MU_BOUNDS = (0.0, 1.5)
 class TripPoints:
     """Measured points of the directions the calibration uses, with their elements.
 
-    ``measured`` is the dict of :func:`aotsim.hookload.read_measured`; drilling
+    ``measured`` is the dict of :func:`aotsim.hookload.static.read_measured`; drilling
     points (the WOB is not known well enough) are left out.
     """
 

@@ -20,7 +20,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from aotsim.sweep import Task, execute
+from aotsim.field.sweep import Task, execute
 
 STEELS = ("G105", "S135")
 FLUIDS = ("WBM", "OBM")
@@ -202,14 +202,14 @@ def combo_wob(
     combos : the combinations to report (default: all twelve); those without a set
         are listed in ``missing``.
     samples : parameter sets drawn per combination for the 90 % interval (0: none).
-    workers, scheduler : as :func:`aotsim.sweep.execute` (default serial).
+    workers, scheduler : as :func:`aotsim.field.sweep.execute` (default serial).
     competing : per combination, the fits competing with its set
-        (:func:`aotsim.psets.competing_fits`), run as cases of the band.
-    band : add the model-form band (:mod:`aotsim.band`) to every row; its cases
+        (:func:`aotsim.field.psets.competing_fits`), run as cases of the band.
+    band : add the model-form band (:mod:`aotsim.field.band`) to every row; its cases
         run after the nominal runs (they depend on the flags those give).
     """
-    from aotsim.answer import band_from_results, band_tasks, field_notes, flags_for
-    from aotsim.friction import from_parameter_set
+    from aotsim.field.answer import band_from_results, band_tasks, field_notes, flags_for
+    from aotsim.case.friction import from_parameter_set
 
     wanted = list(combos) if combos else list(ALL_COMBOS)
     extra = [c for c in sets if c not in wanted and not combos]

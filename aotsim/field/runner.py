@@ -12,7 +12,7 @@ A :class:`Task` is one run (a case with overrides, a fluid and a parameter set);
   cluster at the address ``scheduler``.
 
 The solver is deterministic, so a run gives the same numbers wherever it runs.
-Used by :mod:`aotsim.sweep` (grids of overrides) and :mod:`aotsim.combos`
+Used by :mod:`aotsim.field.sweep` (grids of overrides) and :mod:`aotsim.field.combos`
 (ΔWOB per combination with its uncertainty).
 """
 

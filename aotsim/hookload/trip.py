@@ -4,9 +4,9 @@
 integrates over (the nodes of ``numerics.ds`` plus every survey station and
 section boundary; per element q, inclination, Δθ/Δs and wrapped Δφ/Δs, and
 the curvature κ). :func:`hook_load` integrates them from the bit up with the
-predictor–corrector step of :func:`aotsim.hookload.static_profile` (compiled
+predictor–corrector step of :func:`aotsim.hookload.static.static_profile` (compiled
 with numba, so a calibration can evaluate thousands of trips), and takes the
-effects the string-scale diagnosis tests (:mod:`aotsim.calibrate`):
+effects the string-scale diagnosis tests (:mod:`aotsim.hookload.calibrate`):
 
 * ``weight``: a factor on the buoyant weight q (wrong pipe weight, a partly
   empty string);

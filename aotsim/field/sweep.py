@@ -5,7 +5,7 @@ A sweep is a grid of case overrides (``--vary KEY=START:STOP:N``, several
 sets. Points run on a Dask ``LocalCluster`` of worker *processes* (default) or
 on a cluster given by its scheduler address; ``scheduler="threads"`` runs them
 on a pool of ``workers`` threads in this process; ``workers=0`` runs them
-serially in this process (where runs go: :mod:`aotsim.runner`, whose names
+serially in this process (where runs go: :mod:`aotsim.field.runner`, whose names
 this module re-exports). Every finished point is appended to the CSV file at once (a
 crash loses only the points that were running) and ``resume=True`` skips the
 points already in the file. The solver is deterministic, so a point gives the
@@ -25,7 +25,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from aotsim.errors import CaseError
-from aotsim.runner import RESULT_FIELDS, Task, execute, run_point, run_task
+from aotsim.field.runner import RESULT_FIELDS, Task, execute, run_point, run_task
 
 __all__ = [
     "RESULT_FIELDS",

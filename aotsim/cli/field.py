@@ -1,7 +1,7 @@
 """``aotsim wob`` and ``aotsim sweep``: field answers per steel–fluid–rock combination.
 
 Thin commands: they parse options, load the case and the parameter sets, call
-:mod:`aotsim.combos` / :mod:`aotsim.sweep`, and print. ``--json`` prints one
+:mod:`aotsim.field.combos` / :mod:`aotsim.field.sweep`, and print. ``--json`` prints one
 JSON object; bad input exits with code 2 and one line on stderr (the group in
 :mod:`aotsim.cli` does that).
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 
 from aotfit.jsonout import dumps as _dump
-from aotsim.cli_common import SET_OPTION_HELP, THREADS_OPTION_HELP
+from aotsim.cli.common import SET_OPTION_HELP, THREADS_OPTION_HELP
 
 
 def load_sets(db_path: str | None, params_file: str | None, model: str | None) -> tuple[dict, str]:
@@ -25,8 +25,8 @@ def load_sets(db_path: str | None, params_file: str | None, model: str | None) -
 
 def load_source(db_path: str | None, params_file: str | None, model: str | None):
     """The sets of a database or export file: latest per combination and every fit
-    (:class:`aotsim.psets.SetSource`, whose ``competing`` the band runs)."""
-    from aotsim.psets import read_sets
+    (:class:`aotsim.field.psets.SetSource`, whose ``competing`` the band runs)."""
+    from aotsim.field.psets import read_sets
 
     canon = None
     if model:
@@ -59,7 +59,7 @@ def write_wob_report(table, path: str | Path) -> Path:
     """Self-contained HTML: the ΔWOB table and the bar chart (embedded PNG)."""
     import tempfile
 
-    from aotsim.combos import plot_wob_table
+    from aotsim.field.combos import plot_wob_table
 
     path = Path(path)
     with tempfile.TemporaryDirectory() as tmp:
@@ -224,8 +224,8 @@ def wob(
     """ΔWOB on CASE for every steel–fluid–rock combination with a fit, with its band."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
-    from aotsim.cli_common import apply_sets, where_to_run
-    from aotsim.combos import combo_wob
+    from aotsim.cli.common import apply_sets, where_to_run
+    from aotsim.field.combos import combo_wob
 
     workers, scheduler = where_to_run(workers, scheduler, threads)
     for c in combos:
@@ -315,8 +315,8 @@ def sweep_cmd(
     """Sweep oscillator (or any case) parameters (Dask or threads); ΔWOB per point, combination."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
-    from aotsim.cli_common import where_to_run
-    from aotsim.sweep import parse_vary, plot_sweep, sweep
+    from aotsim.cli.common import where_to_run
+    from aotsim.field.sweep import parse_vary, plot_sweep, sweep
 
     workers, scheduler = where_to_run(workers, scheduler, threads)
     case = load_case(case_file)

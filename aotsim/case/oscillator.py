@@ -47,7 +47,7 @@ Balance check (:func:`aotsim.solver.kernels._tool_balance`, every step):
 EA·∂U/∂s at each face, from the displacement field (the two link forces on
 that side extrapolated to the face, second order), against the force the tool
 model passes on; the largest misfit is
-:attr:`~aotsim.wob.SimResult.tool_balance_residual`. It vanishes with Δs
+:attr:`~aotsim.solver.wob.SimResult.tool_balance_residual`. It vanishes with Δs
 (O(Δs²) plus the friction of a node) and fails by about F_0 when the
 excitation applied is not the reading checked.
 
