@@ -106,7 +106,7 @@ def _race(tmp_path: Path, script: str, argvs: list[list[str]]) -> list[str]:
                 cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
             )
         )
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 120  # liveness: a process that never starts fails, slowly
     while not all(r.exists() for r in readies):
         assert time.monotonic() < deadline, "the processes did not start"
         assert all(p.poll() is None for p in procs), [p.communicate() for p in procs]
@@ -194,12 +194,12 @@ def test_a_writer_killed_inside_its_transaction_leaves_nothing(target: str, tmp_
         proc.communicate(timeout=30)
     assert proc.returncode == -signal.SIGKILL
     assert dump(target) == before  # the half-done transaction is gone
-    start = time.monotonic()
-    with Database(target, timeout=30) as d:  # and its lock: the next writer gets in
+    # and its lock: the next writer gets in (a lock left behind would make this raise
+    # DatabaseError after the 30 s timeout: the bound is the timeout, not a stopwatch)
+    with Database(target, timeout=30) as d:
         d.add_log({"path": "next.csv", "sha256": sha("next.csv"), "kind": "tribometer"})
         assert [lg["path"] for lg in d.list_logs()] == ["kept.csv", "next.csv"]
         assert d.list_fits() == []
-    assert time.monotonic() - start < 10
 
 
 def test_busy_writer_times_out_with_one_line(target: str) -> None:

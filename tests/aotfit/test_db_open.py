@@ -55,24 +55,32 @@ def test_wal_switch_waits_for_a_writer_of_a_rollback_journal_file(tmp_path: Path
     (no busy handler), so the backend retries it until its timeout."""
     path = tmp_path / "race.sqlite"
     holder = _holding_the_write_lock(path)
-    probe = sqlite3.connect(path, isolation_level=None, timeout=5)
+    # a busy handler of 60 s: had SQLite waited on it, the refusal would take a minute;
+    # 10 s is a liveness bound only, far above a loaded machine's scheduling delays
+    probe = sqlite3.connect(path, isolation_level=None, timeout=60)
     t0 = time.monotonic()
     with pytest.raises(sqlite3.OperationalError, match="locked"):
         probe.execute("PRAGMA journal_mode = WAL")  # the refusal, without waiting
-    assert time.monotonic() - t0 < 1.0
+    assert time.monotonic() - t0 < 10.0
     probe.close()
-    b = connect(parse_target(str(path)), timeout=10)
+    b = connect(parse_target(str(path)), timeout=60)
+    committed: list[float] = []
+
+    def commit() -> None:
+        holder.execute("COMMIT")
+        committed.append(time.monotonic())
+
     try:
-        release = threading.Timer(0.3, holder.execute, ("COMMIT",))
-        t0 = time.monotonic()
+        release = threading.Timer(0.3, commit)
         release.start()
-        b.set_wal()
-        waited = time.monotonic() - t0
+        b.set_wal()  # retried until the holder let go
+        done = time.monotonic()
     finally:
         release.join()
         b.close()
         holder.close()
-    assert waited >= 0.25, waited
+    # the order of events, not a duration: the switch returned after the commit
+    assert committed and done >= committed[0], (committed, done)
     con = sqlite3.connect(path)
     assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
     con.close()
@@ -91,7 +99,10 @@ def test_wal_switch_gives_up_after_its_timeout(tmp_path: Path) -> None:
     finally:
         b.close()
         holder.close()
-    assert 0.2 <= time.monotonic() - t0 < 3.0
+    # it waited out about its timeout (its retries poll: 0.2 of the 0.3 s is the lower
+    # bound; load only lengthens it), then gave up
+    # rather than waiting on (30 s: a liveness bound, not a timing)
+    assert 0.2 <= time.monotonic() - t0 < 30.0
 
 
 def test_new_database_records_its_version(target: str) -> None:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import pytest
+
 from aotfit.jitcache import STAMP, guard, sources_hash
 
 
@@ -51,7 +53,10 @@ def test_the_packages_run_their_guard_on_import():
 
     models = Path(aotfit.models.__file__).parent
     solver = Path(aotsim.solver.__file__).parent
-    for pkg, folders in ((models, [models]), (solver, [solver, models])):
+    writable = [os.access(pkg, os.W_OK) for pkg in (models, solver)]
+    if not any(writable):  # said, not silent: a read-only install has no stamp and no caches
+        pytest.skip(f"read-only install ({models.parent}): no numba caches to guard")
+    for (pkg, folders), ok in zip(((models, [models]), (solver, [solver, models])), writable):
+        assert ok, f"{pkg} is read-only while the other package is not"
         stamp = pkg / "__pycache__" / STAMP
-        if os.access(pkg, os.W_OK):  # a read-only install has no stamp (and no caches there)
-            assert stamp.read_text().strip() == sources_hash(folders)
+        assert stamp.read_text().strip() == sources_hash(folders)

@@ -139,4 +139,18 @@ def test_hookload_json(small_case, tmp_path):
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert len(out["depth_m"]) == 4 and len(out["drilling_N"]) == 4
-    assert out["measured"]["n"] == 3 and out["measured"]["max_abs_error_pct"] >= 0
+    # the values, against the library's hook load at the same depths (an independent path:
+    # one static profile per depth, where the command integrates once along the well)
+    from aotsim.case import load_case
+    from aotsim.hookload.static import static_profile
+
+    case = load_case(small_case, purpose="hookload")
+    for d, got in zip(out["depth_m"], out["drilling_N"]):
+        want = static_profile(case, "drilling", None, d).hookload
+        assert got == pytest.approx(want, rel=1e-6), (d, got, want)
+    model = {d: static_profile(case, "drilling", None, d).hookload for d in (3000, 4000, 5000)}
+    errors = [100 * (model[d] - m * 1e3) / (m * 1e3) for d, m in ((3000, 900), (4000, 760),
+                                                                   (5000, 640))]  # fmt: skip
+    assert out["measured"]["n"] == 3
+    assert out["measured"]["max_abs_error_pct"] == pytest.approx(max(map(abs, errors)), rel=1e-9)
+    assert out["measured"]["max_abs_error_pct"] > 1.0  # these made-up loads are not the model

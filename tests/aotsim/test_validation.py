@@ -12,7 +12,6 @@ what the model gives, not what the studies found, where the two differ.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -147,12 +146,23 @@ def test_c_with_the_models_the_diagnosis_asks_for():
     combination's three replicates fitted jointly with the model the majority of their
     one-by-one diagnoses from stribeck ask for; the verdicts are in each set's provenance.
     """
-    doc = json.loads(DIAGNOSED.read_text())
-    sets = {f"{s['steel']}/{s['fluid']}/{s['rock']}": s for s in doc["sets"]}
+    from aotfit.diagnose import diagnose
+    from aotfit.logs import read_log
+    from aotsim.field.psets import read_sets
+
+    sets = read_sets(None, str(DIAGNOSED)).latest  # the chosen set of each combination
     assert len(sets) == 12
     for combo, s in sets.items():
         asked = [d["suggested_model"] for d in s["provenance"]["extra"]["diagnosis"]]
         assert s["model"] == max(set(asked), key=asked.count), (combo, asked)
+    # the recorded verdicts are today's diagnosis: one adequate and one viscous replicate,
+    # diagnosed again here (the file would otherwise only be checked against itself)
+    for combo, name in (("G105/OBM/shale", "G105_OBM_shale_r1.csv"),
+                        ("G105/WBM/shale", "G105_WBM_shale_r1.csv")):  # fmt: skip
+        (rec,) = [d for d in sets[combo]["provenance"]["extra"]["diagnosis"] if d["log"] == name]
+        now = diagnose("stribeck", [read_log(ROOT / "datasets/logs/tribometer" / name)], seed=0)
+        assert (now.verdict, now.suggested_model) == (rec["verdict"], rec["suggested_model"])
+    assert {s["model"] for s in sets.values()} == {"stribeck", "stribeck+viscous"}
     case = load_case(JHWX).replace({"numerics.ds": "2 m", "numerics.dt": None})
     d = {}
     for combo, s in sorted(sets.items()):
