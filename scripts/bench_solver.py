@@ -115,13 +115,16 @@ def _masked_window_sweeps(M, U, Un, v, dv, k, a, b, g, bn, dt, tab, mu0, win, ns
     """The window's fused table loop as it was before kernels._lower/_higher: the running
     min/max by conditional expressions, which LLVM's x86 backend turns into masked stores
     (vmaskmovpd, slow on AMD Zen), for the comparison only: boundaries not applied."""
-    ib, facc, uacc, vmin, vmax = win
+    ib, facc, faacc, vaacc, uacc, vmin, vmax = win
     base, nt, sh, mask = table_header(tab)
     for _ in range(nsteps):
         for i in range(1, M + 1):
             mu = table_mu(abs(v[i]), tab, base, nt, sh, mask)
             f, vn, uc = _node_static(i, U, Un, v, dv, k, a, b, g, bn, dt, mu, mu0, False)
-            facc[i] += f * ib[i]
+            fi = f * ib[i]
+            facc[i] += fi
+            faacc[i] += abs(fi)
+            vaacc[i] += abs(vn)
             uacc[i] += uc
             vmin[i] = vn if vn < vmin[i] else vmin[i]
             vmax[i] = vn if vn > vmax[i] else vmax[i]
@@ -250,6 +253,8 @@ class KernelTimer:
             k,
             st.rec,
             st.facc,
+            st.faacc,
+            st.vaacc,
             st.uacc,
             st.vmin,
             st.vmax,
@@ -305,7 +310,7 @@ class MaskedWindowTimer(KernelTimer):
 
     def run(self, steps: int) -> float:
         st, (k, a, b, ib, _, _, bn, _, _, tab), sc = self.st, self.consts, self.sc
-        win = (ib, st.facc, st.uacc, st.vmin, st.vmax)
+        win = (ib, st.facc, st.faacc, st.vaacc, st.uacc, st.vmin, st.vmax)
         M = self.pb.chain.n - 1
         args = (M, st.U, st.Ub, st.v, st.dv, k, a, b, st.g, bn, sc[0], tab, sc[16], win)
         t = time.thread_time()

@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import html
 import json
+import math
 import sys
 import time
 from collections import defaultdict
@@ -60,10 +61,19 @@ def fit_and_diagnose(combo: str, paths: list[str], seed: int, report: str | None
     from aotfit.identify import fit
     from aotfit.logs import read_log
 
+    from aotsim.field.band import UNDETECTED_TERMS
+
     t0 = time.perf_counter()
     logs = [read_log(p) for p in paths]
     base = fit("stribeck", logs, seed=seed)
     diag = diagnose("stribeck", logs, seed=seed, apply=True, base=base)
+    # the refits of terms the diagnosis tested and did not count, whose detection limit
+    # the model-form band runs (aotsim.field.psets.undetected_fits)
+    untold = [
+        f.fit.to_dict()
+        for f in diag.tested
+        if not f.counts and not f.nuisance and f.fit is not None and f.effect in UNDETECTED_TERMS
+    ]
     if report:
         from aotfit.report import write_report
 
@@ -73,6 +83,7 @@ def fit_and_diagnose(combo: str, paths: list[str], seed: int, report: str | None
         "logs": _described(logs),
         "base": base.to_dict(),
         "refit": diag.applied.to_dict() if diag.applied is not None else None,
+        "untold": untold,
         "verdict": diag.verdict,
         "nuisance": [f.effect for f in diag.nuisance],
         "findings": [
@@ -134,7 +145,8 @@ def fit_all(logs_dir: Path, db_path: Path, seed: int, client, out: Path) -> tupl
     rows, chosen = [], {}
     with Database(db_path) as db:  # written here, in one order, whatever the finishing order
         for (combo, kind), r in sorted(done.items(), key=lambda kv: (kv[0][1], kv[0][0])):
-            docs = [r["fit"]] if kind == "shaker" else [r["base"], r["refit"]]
+            # the undetected-term refits first: the chosen fit stays the latest of its combination
+            docs = [r["fit"]] if kind == "shaker" else [*r["untold"], r["base"], r["refit"]]
             for doc in docs:
                 if doc is None:
                     continue
@@ -251,6 +263,7 @@ def main() -> None:
             scheduler="threads",  # in this process: no data to ship for 12 runs and their bands
             progress=sys.stderr.isatty(),
             competing={c: src.competing(c, s) for c, s in sets.items()},
+            undetected={c: src.undetected(c, s) for c, s in sets.items()},
         )
         _say(format_wob_table(table))
         (out / "wob.json").write_text(json.dumps(table.to_dict(), indent=2) + "\n")
@@ -279,9 +292,25 @@ def main() -> None:
         cluster.close()
     pngs = plot_sweep(res, out / "sweep-plots")
     best = res.best()[SWEEP_COMBO]
+    osc = case.oscillator
+    here = next(
+        r
+        for r in res.rows
+        if math.isclose(r["oscillator.force_amplitude"], osc.force_amplitude)
+        and math.isclose(r["oscillator.frequency"], osc.frequency)
+    )
+    row = next(r for r in table.rows if r.combo == SWEEP_COMBO)
     _say(
-        f"  best: ΔWOB {best['delta_wob_N'] / 1e3:.1f} kN at "
+        f"  at the table's tool ({osc.force_amplitude / 1e3:.0f} kN, {osc.frequency:.0f} Hz): "
+        f"ΔWOB {here['delta_wob_net_N'] / 1e3:.1f} kN net, "
+        f"{here['delta_wob_static_to_dynamic_N'] / 1e3:.1f} kN static→dynamic (the table: "
+        f"{row.indices['net_N'] / 1e3:.1f} / {row.indices['static_to_dynamic_N'] / 1e3:.1f} kN)"
+    )
+    _say(
+        f"  best of the grid: ΔWOB {best['delta_wob_net_N'] / 1e3:.1f} kN net, "
+        f"{best['delta_wob_static_to_dynamic_N'] / 1e3:.1f} kN static→dynamic at "
         f"{best['oscillator.force_amplitude'] / 1e3:.0f} kN, {best['oscillator.frequency']:.0f} Hz"
+        " (another tool than the table's)"
     )
 
     _say("[4/4] index page")

@@ -8,11 +8,15 @@ For every steel–fluid–rock combination of ``datasets/logs/tribometer``:
 2. the model asked for by the majority of the replicates (the suggested model of a
    replicate whose verdict is not ``adequate``, else ``stribeck``);
 3. that model fitted to the three replicates jointly, stored in a fresh SQLite
-   database, and exported (``aotfit db export --all``) with each set's replicate
-   verdicts under ``provenance.extra.diagnosis`` and the fitted speed range (the largest
-   |v| of the fitted logs) as ``constants.v_max``; every log path in it relative to the
-   repository (the database keeps the paths of the machine that fitted, a golden file
-   must not: a clone elsewhere has no such folder).
+   database; before it, for each term of :data:`aotsim.field.band.UNDETECTED_TERMS`
+   (viscous) that a replicate's diagnosis tested and did not count, the model plus that
+   term fitted jointly too (the refit whose detection limit the model-form band runs,
+   :func:`aotsim.field.psets.undetected_fits`; recorded first, so the chosen model stays
+   the latest fit of the combination); all exported (``aotfit db export --all``) with
+   each set's replicate verdicts under ``provenance.extra.diagnosis`` and the fitted
+   speed range (the largest |v| of the fitted logs) as ``constants.v_max``; every log
+   path in it relative to the repository (the database keeps the paths of the machine
+   that fitted, a golden file must not: a clone elsewhere has no such folder).
 
 The export is ``tests/aotsim/data/diagnosed_fits.json`` (read by
 ``tests/aotsim/test_validation.py::test_c_with_the_models_the_diagnosis_asks_for``).
@@ -83,6 +87,7 @@ def main() -> None:
     from aotfit.diagnose import diagnose
     from aotfit.identify import fit
     from aotfit.logs import read_log
+    from aotsim.field.band import UNDETECTED_TERMS
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(OUT))
@@ -99,8 +104,14 @@ def main() -> None:
             for combo, items in sorted(groups.items()):
                 t0 = time.perf_counter()
                 rows = []
+                untold: set[str] = set()
                 for path, log in items:
                     d = diagnose("stribeck", [log], seed=args.seed)
+                    untold |= {
+                        f.effect
+                        for f in d.tested
+                        if not f.counts and not f.nuisance and f.effect in UNDETECTED_TERMS
+                    }
                     top = d.top
                     rows.append(
                         {
@@ -114,8 +125,11 @@ def main() -> None:
                     )
                 spec = Counter(r["suggested_model"] for r in rows).most_common(1)[0][0]
                 logs = [lg for _, lg in items]
+                described = [lg.describe() | {"meta": dict(lg.meta)} for lg in logs]
+                for term in sorted(untold - set(spec.split("+"))):
+                    db.record_fit(fit(f"{spec}+{term}", logs, seed=args.seed), described)
                 res = fit(spec, logs, seed=args.seed)
-                db.record_fit(res, [lg.describe() | {"meta": dict(lg.meta)} for lg in logs])
+                db.record_fit(res, described)
                 verdicts[combo] = rows
                 print(
                     f"{combo:<22} {spec:<18} "

@@ -10,8 +10,9 @@ listed apart so that the graph shows the data flow.
 
 The graph goes between the ``<!-- graph:begin -->`` / ``<!-- graph:end -->``
 markers of docs/architecture.md, the tree of every package and module with the
-first line of its docstring between ``<!-- tree:begin -->`` / ``<!-- tree:end -->``; ``tests/test_layout.py`` checks that the page
-is current. Run: ``python scripts/make_architecture_docs.py``.
+first paragraph of its docstring between ``<!-- tree:begin -->`` /
+``<!-- tree:end -->``; ``tests/test_layout.py`` checks that the page is current.
+Run: ``python scripts/make_architecture_docs.py``.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ DOC = ROOT / "docs" / "architecture.md"
 BEGIN, END = "<!-- graph:begin -->", "<!-- graph:end -->"
 TREE_BEGIN, TREE_END = "<!-- tree:begin -->", "<!-- tree:end -->"
 #: imported from nearly everywhere: shown as a note, not as edges
-LEAVES = ("aotfit.errors", "aotfit.jsonout", "aotsim.errors", "aotsim.units")
+LEAVES = ("aotfit.errors", "aotfit.htmlout", "aotfit.jsonout", "aotsim.errors", "aotsim.units")
 
 
 def component(module: str) -> str:

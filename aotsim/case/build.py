@@ -87,6 +87,7 @@ def build_case(
     if objs["pump"] is not None:
         inputs["pump"] = objs["pump"].to_dict()
     inputs["fluids"] = build_fluids(top.get("fluids", {}), inputs["fluid"], file)
+    inputs["wob"] = checked_table(top.get("wob", {}), TABLES["wob"], "wob", file)
     if max(s.od for s in string.sections) >= well.hole_diameter:
         raise CaseError(
             "a string OD reaches the hole diameter", key="well.hole_diameter", file=file
@@ -96,7 +97,14 @@ def build_case(
             "tool would be above the hook", key="oscillator.distance_from_bit", file=file
         )
     return Case(
-        name=name, path=file, well=well, string=string, inputs=inputs, purpose=purpose, **objs
+        name=name,
+        path=file,
+        well=well,
+        string=string,
+        inputs=inputs,
+        purpose=purpose,
+        wob_index=inputs["wob"]["index"],
+        **objs,
     )
 
 
@@ -161,6 +169,13 @@ class Case:
         :class:`Numerics`, :class:`Friction`.
     inputs : dict
         The validated input tables (SI numbers) the case was built from.
+    pump : Pump or None
+        The ``[pump]`` table, when the flow rate drives the tool.
+    purpose : {"run", "hookload"}
+        What the case was read for (:func:`build_case`).
+    wob_index : {"net", "static_to_dynamic"}
+        ``[wob] index``: the reading of ΔWOB that ``delta_wob`` reports
+        (:mod:`aotsim.solver.wob`; both are always computed).
     """
 
     name: str
@@ -175,6 +190,7 @@ class Case:
     inputs: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     pump: Pump | None = None
     purpose: str = "run"
+    wob_index: str = "net"
 
     def replace(self, overrides: Mapping[str, Any] | None = None, /, **kw: Any) -> Case:
         """A new case with dotted keys overridden, e.g. ``{"oscillator.force_amplitude": 20e3}``.
@@ -228,4 +244,5 @@ class Case:
             obj = getattr(self, k)
             out[k] = None if obj is None else obj.to_dict()
         out["pump"] = None if self.pump is None else self.pump.to_dict()
+        out["wob"] = {"index": self.wob_index}
         return out

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from aotsim.case.settings import CONTACT_MODELS
+from aotsim.case.settings import CONTACT_MODELS, WOB_INDICES
 from aotsim.case.string import MODES
 from aotsim.case.well import DEFAULT_HOLE_DIAMETER
 
@@ -97,6 +97,7 @@ TABLES: dict[str, dict[str, dict[str, Any]]] = {
         "rated_frequency": quantity("Hz", None, positive=True),
         "rated_pressure_drop": quantity("Pa", None, minimum=0.0),
         "rated_density": quantity("kg/m**3", None, positive=True),
+        "tool_data": text("assumed", ("assumed", "known")),
     },
     "pump": {
         "flow_rate": quantity("m**3/s", positive=True),
@@ -110,6 +111,9 @@ TABLES: dict[str, dict[str, dict[str, Any]]] = {
         "simulate_time": quantity("s", None, positive=True),
         "steady_tol": quantity("", 0.01, positive=True),
         "max_settle_time": quantity("s", 200.0, positive=True),
+    },
+    "wob": {
+        "index": text("net", WOB_INDICES),
     },
     "friction": {
         "model": text("coulomb"),
@@ -128,6 +132,7 @@ TOP = (
     "friction",
     "fluids",
     "pump",
+    "wob",
 )
-OPTIONAL_TABLES = ("numerics", "friction", "fluids", "pump")
+OPTIONAL_TABLES = ("numerics", "friction", "fluids", "pump", "wob")
 PUMP_RATING = ("piston_area", "rated_flow", "rated_frequency", "rated_pressure_drop")

@@ -7,10 +7,14 @@ from typing import Any
 
 from aotsim.errors import CaseError, UnstableStepError
 
-__all__ = ["Numerics", "Friction", "CONTACT_MODELS"]
+__all__ = ["Numerics", "Friction", "CONTACT_MODELS", "WOB_INDICES"]
 
 #: Normal-force models understood by :func:`aotsim.hookload.static.contact_force`.
 CONTACT_MODELS: tuple[str, ...] = ("soft_string", "johancsik", "study")
+#: readings of the ΔWOB index, ``[wob] index`` (defined in :mod:`aotsim.solver.wob`):
+#: ``net`` the relief of the signed mean wall friction (what the bit feels), ``static_to_dynamic``
+#: the study's static friction of the string at rest against the mean |friction| with the tool
+WOB_INDICES: tuple[str, ...] = ("net", "static_to_dynamic")
 
 
 @dataclass(frozen=True)

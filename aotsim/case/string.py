@@ -404,6 +404,11 @@ class Oscillator:
     rated_flow, rated_frequency, rated_pressure_drop, rated_density : float or None
         The tool's rating: frequency and pressure-drop amplitude at a flow
         rate (and the mud density of the rating; default the case's mud).
+    tool_data : {"assumed", "known"}
+        Where stiffness, tool mass and damping come from. ``"assumed"`` (the
+        default): the model-form band runs the spring rate across
+        :data:`aotsim.field.band.TOOL_SPRINGS`; ``"known"`` (the tool's data
+        sheet): it does not.
     """
 
     distance_from_bit: float
@@ -418,6 +423,7 @@ class Oscillator:
     rated_frequency: float | None = None
     rated_pressure_drop: float | None = None
     rated_density: float | None = None
+    tool_data: str = "assumed"
 
     def __post_init__(self) -> None:
         from aotsim.case.oscillator import EXCITATIONS
@@ -428,6 +434,8 @@ class Oscillator:
         _positive("frequency", self.frequency)
         _positive("tool_mass", self.tool_mass, allow_zero=True)
         _positive("damping", self.damping, allow_zero=True)
+        if self.tool_data not in ("assumed", "known"):
+            raise ValueError(f"tool_data must be 'assumed' or 'known', got {self.tool_data!r}")
         if self.excitation not in EXCITATIONS:
             raise ValueError(
                 f"excitation must be one of {', '.join(EXCITATIONS)}, got {self.excitation!r}"

@@ -21,7 +21,7 @@ import sys
 import click
 
 from aotfit.jsonout import jsonable
-from aotsim.cli.common import SET_OPTION_HELP
+from aotsim.cli.common import INDEX_CHOICES, INDEX_OPTION_HELP, SET_OPTION_HELP
 
 EXIT_BAD_INPUT = 2
 
@@ -98,12 +98,14 @@ def _load_params(params: str | None, db: str | None, combo: str | None):
     help="displacement: hook at ROP; force: hook load held.",
 )
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help=SET_OPTION_HELP)
+@click.option("--index", type=click.Choice(INDEX_CHOICES), help=INDEX_OPTION_HELP)
 @click.option(
     "--band/--no-band",
     default=True,
     show_default=True,
-    help="Model-form band: the excitation reading, extrapolated terms, competing fits and "
-    "tool placement ±100 m, each run on a 2 m grid.",
+    help="Model-form band: the excitation reading, extrapolated terms, competing fits, "
+    "undetected terms at their detection limit, the tool spring (when assumed) and tool "
+    "placement ±100 m, each run on a 2 m grid.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plots", type=click.Path(file_okay=False), help="Write PNG plots here.")
@@ -114,21 +116,22 @@ def run(
     combo: str | None,
     mode: str,
     sets: tuple[str, ...],
+    index: str | None,
     band: bool,
     as_json: bool,
     plots: str | None,
 ) -> None:
     """Simulate CASE with the oscillator on and report ΔWOB with its model-form band."""
-    from aotsim.field.answer import field_notes, flags_for
+    from aotsim.field.answer import field_notes, flags_for, plan_notes
     from aotsim.case import load_case
-    from aotsim.cli.common import apply_sets, load_law, run_band
+    from aotsim.cli.common import apply_index, apply_sets, load_law, run_band
     from aotsim.field.flags import wall_speed
     from aotsim.case.friction import from_case_friction
     from aotsim.solver import SolverOptions, problem_from_case, simulate
     from aotsim.solver.wob import build_result
 
-    c = apply_sets(load_case(case), sets)
-    wf, pset, competing = load_law(params, db, combo)
+    c = apply_index(apply_sets(load_case(case), sets), index)
+    wf, pset, competing, undetected = load_law(params, db, combo)
     if pset is not None and pset.get("fluid"):
         c = c.for_fluid(pset["fluid"])
     pb = problem_from_case(c, wf, SolverOptions(mode=mode))
@@ -152,7 +155,7 @@ def run(
             bar.close()
     res = build_result(pb, state, elapsed)
     if plots:
-        res.plot(plots)
+        res.save_plots(plots)
     law = wf if wf is not None else from_case_friction(c.friction)
     flags = flags_for(pset, law, wall_speed(res))
     notes = list(res.notes) + field_notes(flags)
@@ -162,8 +165,10 @@ def run(
     out["unidentified"] = flags["unidentified"]
     out["band"] = None
     if band:
-        out["band"], more = run_band(c, law, res.delta_wob, flags, competing, {"mode": mode})
-        notes += more
+        out["band"], more = run_band(
+            c, law, res.delta_wob, flags, competing, {"mode": mode}, undetected
+        )
+        notes += more + plan_notes(pset, flags, out["band"], wall_speed(res))
     out["notes"] = notes
     out = jsonable(out)
     if as_json:
@@ -175,8 +180,10 @@ def run(
         f"{out['elapsed_s']:.2f} s, {1e9 / out['node_updates_per_s']:.2f} ns/node-update)"
     )
     click.echo(f"friction {out['friction_model']} from {out['params_source']}, mode {mode}")
+    other = "static_to_dynamic" if out["index"] == "net" else "net"
     click.echo(
-        f"ΔWOB = {out['delta_wob_N'] / 1e3:.2f} kN over a vibration length of "
+        f"ΔWOB = {out['delta_wob_N'] / 1e3:.2f} kN ({out['index']}; {other} "
+        f"{out['indices'][other + '_N'] / 1e3:.2f} kN) over a vibration length of "
         f"{out['vibration_length_m']:.0f} m"
     )
     click.echo(

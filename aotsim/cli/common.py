@@ -19,6 +19,9 @@ __all__ = [
     "THREADS_OPTION_HELP",
     "parse_sets",
     "apply_sets",
+    "apply_index",
+    "INDEX_CHOICES",
+    "INDEX_OPTION_HELP",
     "where_to_run",
     "load_law",
     "run_band",
@@ -29,6 +32,15 @@ SET_OPTION_HELP = (
     "e.g. oscillator.frequency=20Hz or oscillator.excitation=study."
 )
 
+#: the choices of ``--index``: :data:`aotsim.case.settings.WOB_INDICES` (not imported here,
+#: so that ``--help`` stays fast; tests/aotsim/test_wob.py keeps the two equal)
+INDEX_CHOICES = ("net", "static_to_dynamic")
+INDEX_OPTION_HELP = (
+    "Reading of ΔWOB that delta_wob_N and the band report: net (the mean wall friction "
+    "the tool removes, what the bit feels) or static_to_dynamic (the study's static "
+    "friction at rest against the mean |friction| with the tool, over the vibration "
+    "zone). Default: the case's [wob] index (net). Both are always reported."
+)
 
 THREADS_OPTION_HELP = (
     "Run the scenarios on N threads in this process (the solver releases the GIL: "
@@ -89,10 +101,16 @@ def apply_sets(case: Any, items: Sequence[str]) -> Any:
     return case.replace(over) if over else case
 
 
+def apply_index(case: Any, index: str | None) -> Any:
+    """The case with ``--index`` as its ``[wob] index`` (unchanged when None)."""
+    return case.replace({"wob.index": index}) if index else case
+
+
 def load_law(
     params: str | None, db: str | None, combo: str | None
-) -> tuple[Any, Mapping[str, Any] | None, list[dict]]:
-    """(wall friction or None, the parameter set, competing fits) from --params / --db."""
+) -> tuple[Any, Mapping[str, Any] | None, list[dict], list[dict]]:
+    """(wall friction or None, the parameter set, competing fits, undetected-term refits)
+    from --params / --db (:mod:`aotsim.field.psets`)."""
     from aotsim.errors import CaseError
     from aotsim.case.friction import from_parameter_set, load_params_file
 
@@ -106,6 +124,7 @@ def load_law(
         pset, label = load_params_file(params, combo)
         wf = from_parameter_set(pset, source=label)
         competing: list[dict] = []
+        undetected: list[dict] = []
         if pset.get("combo"):
             from aotsim.field.psets import read_sets
 
@@ -115,7 +134,8 @@ def load_law(
                 src = None
             if src is not None:
                 competing = src.competing(pset["combo"], pset)
-        return wf, pset, competing
+                undetected = src.undetected(pset["combo"], pset)
+        return wf, pset, competing, undetected
     if db:
         from aotsim.field.psets import read_sets
 
@@ -127,8 +147,9 @@ def load_law(
             from_parameter_set(pset, source=f"{src.label}:{combo}"),
             pset,
             src.competing(combo, pset),
+            src.undetected(combo, pset),
         )
-    return None, None, []
+    return None, None, [], []
 
 
 def run_band(
@@ -138,6 +159,7 @@ def run_band(
     flags: Mapping[str, Any],
     competing: Sequence[Mapping[str, Any]] = (),
     options: Mapping[str, Any] | None = None,
+    undetected: Sequence[Mapping[str, Any]] = (),
 ) -> tuple[dict[str, Any], list[str]]:
     """Run the band's cases of one law here, serially; returns (band, notes)."""
     from aotsim import solver
@@ -145,7 +167,7 @@ def run_band(
     from aotsim.case.friction import from_case_friction
 
     law = wf if wf is not None else from_case_friction(case.friction)
-    cases, runs, notes = band_tasks(case, law, flags, competing)
+    cases, runs, notes = band_tasks(case, law, flags, competing, undetected)
     values: list[float | None] = []
     for over, alt in runs:
         try:

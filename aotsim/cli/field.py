@@ -14,7 +14,12 @@ from pathlib import Path
 import click
 
 from aotfit.jsonout import dumps as _dump
-from aotsim.cli.common import SET_OPTION_HELP, THREADS_OPTION_HELP
+from aotsim.cli.common import (
+    INDEX_CHOICES,
+    INDEX_OPTION_HELP,
+    SET_OPTION_HELP,
+    THREADS_OPTION_HELP,
+)
 
 
 def load_sets(db_path: str | None, params_file: str | None, model: str | None) -> tuple[dict, str]:
@@ -70,6 +75,7 @@ def write_wob_report(table, path: str | Path) -> Path:
 
     head = (
         "<tr><th>combination</th><th>model</th><th>fit</th><th>ΔWOB [kN]</th>"
+        "<th>net [kN]</th><th>static→dynamic [kN]</th>"
         "<th>90 % interval [kN]</th><th>model-form band [kN]</th><th>flags</th>"
         "<th>vibration length [m]</th>"
         "<th>friction before [kN]</th><th>after [kN]</th><th>hook load [kN]</th></tr>"
@@ -83,7 +89,9 @@ def write_wob_report(table, path: str | Path) -> Path:
         )
         rows.append(
             f"<tr><td>{r.combo}</td><td>{r.model}</td><td>{r.fit_id}</td>"
-            f"<td>{r.delta_wob_N / 1e3:.2f}</td><td>{iv}</td><td>{_band_text(r, ' – ')}</td>"
+            f"<td>{r.delta_wob_N / 1e3:.2f}</td><td>{_kn(r.indices.get('net_N'))}</td>"
+            f"<td>{_kn(r.indices.get('static_to_dynamic_N'))}</td>"
+            f"<td>{iv}</td><td>{_band_text(r, ' – ')}</td>"
             f"<td>{_flag_text(r)}</td>"
             f"<td>{r.vibration_length_m:.0f}</td><td>{r.friction_pre_N / 1e3:.1f}</td>"
             f"<td>{r.friction_avg_N / 1e3:.1f}</td><td>{r.hookload_avg_N / 1e3:.1f}</td></tr>"
@@ -101,9 +109,14 @@ def write_wob_report(table, path: str | Path) -> Path:
             )
     miss = ("<p>No fit for: " + ", ".join(table.missing) + "</p>") if table.missing else ""
     legend = (
-        "<p>90 % interval: the fit's parameter uncertainty (--samples). Model-form band: the "
+        f"<p>ΔWOB: the {_index_of(table)} reading (the case's [wob] index or --index); net: "
+        "the mean wall friction the tool removes, what the bit feels; static→dynamic: the "
+        "study's static friction at rest against the mean |friction| with the tool over "
+        "the vibration zone (docs/solver.md). "
+        "90 % interval: the fit's parameter uncertainty (--samples). Model-form band: the "
         "alternatives the lab data cannot decide (excitation reading, extrapolated terms, "
-        "competing fits within ΔBIC 10, tool placement ±100 m). Flags: U = a parameter the "
+        "competing fits within ΔBIC 10, undetected terms at their detection limit, the tool "
+        "spring when assumed, tool placement ±100 m). Flags: U = a parameter the "
         "fit did not identify matters at the wall, X = a term is extrapolated beyond the "
         "fitted speeds.</p>"
     )
@@ -113,6 +126,14 @@ def write_wob_report(table, path: str | Path) -> Path:
     )
     path.write_text(_html_page(f"ΔWOB {table.case}", body), encoding="utf-8")
     return path
+
+
+def _kn(x) -> str:
+    return "-" if x is None else f"{x / 1e3:.2f}"
+
+
+def _index_of(table) -> str:
+    return table.rows[0].index if table.rows else "net"
 
 
 def _band_text(r, sep: str = "–") -> str:
@@ -129,7 +150,8 @@ def format_wob_table(table) -> str:
     lines = [f"case {table.case}" + (f", model {table.model}" if table.model else "")]
     mw = max([22] + [len(r.model) + 2 for r in table.rows])  # the model column fits every name
     hdr = (
-        f"{'combination':<22}{'model':<{mw}}{'fit':>5}{'ΔWOB [kN]':>11}{'90 % [kN]':>15}"
+        f"{'combination':<22}{'model':<{mw}}{'fit':>5}{'ΔWOB [kN]':>11}{'net':>8}{'st→dyn':>8}"
+        f"{'90 % [kN]':>15}"
         f"{'band [kN]':>13}{'flags':>6}"
         f"{'vib. length [m]':>17}{'friction pre/avg [kN]':>23}{'hook load [kN]':>16}"
     )
@@ -143,15 +165,22 @@ def format_wob_table(table) -> str:
         fr = f"{r.friction_pre_N / 1e3:.1f}/{r.friction_avg_N / 1e3:.1f}"
         lines.append(
             f"{r.combo:<22}{r.model:<{mw}}{str(r.fit_id):>5}{r.delta_wob_N / 1e3:>11.2f}"
+            f"{_kn(r.indices.get('net_N')):>8}{_kn(r.indices.get('static_to_dynamic_N')):>8}"
             f"{iv:>15}{_band_text(r):>13}{_flag_text(r):>6}"
             f"{r.vibration_length_m:>17.0f}{fr:>23}{r.hookload_avg_N / 1e3:>16.1f}"
         )
+    lines.append(
+        f"ΔWOB: the {_index_of(table)} reading; net: the mean wall friction the tool removes "
+        "(what the bit feels), st→dyn: the study's static friction at rest against the mean "
+        "|friction| with the tool (docs/solver.md) [kN]"
+    )
     if table.missing:
         lines.append("missing (no fit): " + ", ".join(table.missing))
     if any(r.band for r in table.rows):
         lines.append(
             "band: the model-form band (excitation reading, extrapolated terms, competing "
-            "fits within ΔBIC 10, tool ±100 m); flags: U unidentified parameter that matters, "
+            "fits within ΔBIC 10, undetected terms at their detection limit, tool spring when "
+            "assumed, tool ±100 m); flags: U unidentified parameter that matters, "
             "X term extrapolated beyond the fitted speeds"
         )
     for r in table.rows:
@@ -197,12 +226,14 @@ def format_wob_table(table) -> str:
 @click.option("--threads", type=click.IntRange(min=1), metavar="N", help=THREADS_OPTION_HELP)
 @click.option("--report", type=click.Path(dir_okay=False), help="Write an HTML report.")
 @click.option("--set", "sets_", multiple=True, metavar="KEY=VALUE", help=SET_OPTION_HELP)
+@click.option("--index", type=click.Choice(INDEX_CHOICES), help=INDEX_OPTION_HELP)
 @click.option(
     "--band/--no-band",
     default=True,
     show_default=True,
     help="Model-form band per row (excitation reading, extrapolated terms, competing fits, "
-    "tool placement ±100 m), each case run on a 2 m grid.",
+    "undetected terms at their detection limit, the tool spring when assumed, tool "
+    "placement ±100 m), each case run on a 2 m grid.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def wob(
@@ -218,19 +249,20 @@ def wob(
     threads,
     report,
     sets_,
+    index,
     band,
     as_json,
 ):
     """ΔWOB on CASE for every steel–fluid–rock combination with a fit, with its band."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
-    from aotsim.cli.common import apply_sets, where_to_run
+    from aotsim.cli.common import apply_index, apply_sets, where_to_run
     from aotsim.field.combos import combo_wob
 
     workers, scheduler = where_to_run(workers, scheduler, threads)
     for c in combos:
         parse_combo(c)
-    case = apply_sets(load_case(case_file), sets_)
+    case = apply_index(apply_sets(load_case(case_file), sets_), index)
     src = load_source(db_path, params_file, model)
     table = combo_wob(
         case,
@@ -244,6 +276,7 @@ def wob(
         model=model,
         competing={c: src.competing(c, s) for c, s in src.latest.items()},
         band=band,
+        undetected={c: src.undetected(c, s) for c, s in src.latest.items()},
     )
     if report:
         write_wob_report(table, report)
@@ -296,6 +329,8 @@ def wob(
 @click.option(
     "--plots", type=click.Path(file_okay=False), help="Write heat maps / line plots here."
 )
+@click.option("--set", "sets_", multiple=True, metavar="KEY=VALUE", help=SET_OPTION_HELP)
+@click.option("--index", type=click.Choice(INDEX_CHOICES), help=INDEX_OPTION_HELP)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def sweep_cmd(
     case_file,
@@ -310,16 +345,18 @@ def sweep_cmd(
     out,
     resume,
     plots,
+    sets_,
+    index,
     as_json,
 ):
     """Sweep oscillator (or any case) parameters (Dask or threads); ΔWOB per point, combination."""
     from aotfit.db import parse_combo
     from aotsim.case import load_case
-    from aotsim.cli.common import where_to_run
+    from aotsim.cli.common import apply_index, apply_sets, where_to_run
     from aotsim.field.sweep import parse_vary, plot_sweep, sweep
 
     workers, scheduler = where_to_run(workers, scheduler, threads)
-    case = load_case(case_file)
+    case = apply_index(apply_sets(load_case(case_file), sets_), index)
     vs = [parse_vary(v) for v in varies]
     if db_path or params_file:
         sets, _ = load_sets(db_path, params_file, model)

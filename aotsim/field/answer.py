@@ -13,7 +13,10 @@ from typing import Any, Mapping, Sequence
 from aotsim.field.band import BandCase, assemble, band_cases, grid_overrides
 from aotsim.field.flags import extrapolated, fitted_range, unidentified
 
-__all__ = ["flags_for", "band_tasks", "band_from_results", "field_notes"]
+__all__ = ["flags_for", "band_tasks", "band_from_results", "field_notes", "plan_notes"]
+
+#: band case kinds that answer for a flagged parameter: how the band moved it
+_KINDS = {"extrapolated": "extrapolated", "unidentified": "held", "undetected": "undetected"}
 
 
 def flags_for(pset: Mapping[str, Any] | None, wf: Any, wall_speed: float) -> dict[str, Any]:
@@ -57,6 +60,7 @@ def band_tasks(
     wf: Any,
     flags: Mapping[str, Any],
     competing: Sequence[Mapping[str, Any]] = (),
+    undetected: Sequence[Mapping[str, Any]] = (),
 ) -> tuple[list[BandCase], list[tuple[dict, Any]], list[str]]:
     """The band's cases and the runs they need: ``(cases, [(overrides, law)], notes)``.
 
@@ -70,6 +74,7 @@ def band_tasks(
         unidentified=flags["unidentified"],
         v_top=flags["fitted_range"].v_max,
         competing=competing,
+        undetected=undetected,
     )
     grid = grid_overrides(case)
     runs: list[tuple[dict, Any]] = []
@@ -88,3 +93,61 @@ def band_from_results(
     if grid:
         return assemble(nominal, values[0], cases, values[1:], grid["numerics.ds"])
     return assemble(nominal, None, cases, values, case.numerics.ds)
+
+
+def plan_notes(
+    pset: Mapping[str, Any] | None,
+    flags: Mapping[str, Any],
+    band: Mapping[str, Any] | None,
+    wall_speed: float,
+) -> list[str]:
+    """One line per flagged parameter: how much of the band it spans, and the test to pin it.
+
+    A parameter is flagged when the fit extrapolates it to the wall, leaves it
+    unidentified where it matters, or when the band runs its term at the lab logs'
+    detection limit (an undetected term). Its span is the largest distance from the
+    nominal answer of the band cases that vary it; the command is ``aotfit plan`` on the
+    set's logs, with the model that carries the term, at the wall's sliding speed.
+    """
+    if band is None:
+        return []
+    nominal = band.get("nominal_N")
+    flagged: dict[str, tuple[str, str]] = {}  # param -> (kind of band case, term)
+    for e in flags.get("extrapolated", ()):
+        flagged.setdefault(e["param"], ("extrapolated", e.get("term", "")))
+    for u in flags.get("unidentified", ()):
+        flagged.setdefault(u["param"], ("held", ""))
+    for c in band.get("cases", ()):
+        if c.get("kind") == "undetected":
+            flagged.setdefault(c["name"].split(" ", 1)[0], ("undetected", "viscous"))
+    if not flagged or nominal is None:
+        return []
+    logs = [
+        str(lg.get("path"))
+        for lg in ((pset or {}).get("provenance") or {}).get("logs") or []
+        if isinstance(lg, Mapping) and lg.get("path")
+    ]
+    model = str((pset or {}).get("model") or "")
+    out = []
+    for param, (kind, term) in flagged.items():
+        cases = [
+            c for c in band["cases"] if c.get("kind") == kind and c.get("delta_wob_N") is not None
+        ]
+        if kind == "held":  # the held-level case answers for every unidentified level parameter
+            cases = [c for c in cases if param in c["name"]] or cases
+        if not cases:
+            continue
+        span = max(abs(c["delta_wob_N"] - nominal) for c in cases)
+        spec = model if not term or term in model.split("+") else f"{model}+{term}"
+        cmd = (
+            f"aotfit plan {' '.join(logs)} --model {spec} --field-speed "
+            f'"{wall_speed * 1e3:.0f} mm/s"'
+            if logs
+            else "aotfit plan (the set records no log paths)"
+        )
+        out.append(
+            f"{param}: moves ΔWOB by up to {span / 1e3:.1f} kN of the band "
+            f"({band['low_N'] / 1e3:.1f}–{band['high_N'] / 1e3:.1f} kN; "
+            f"{', '.join(c['name'] for c in cases)}); the test that would pin it: {cmd}"
+        )
+    return out

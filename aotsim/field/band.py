@@ -13,6 +13,19 @@ modelling choice the logs cannot test went the other way". Its cases:
   the fitted speed range, μ(v_top), as a Coulomb level (dynamics kept);
 * **competing fits** – every other model fitted to the same logs within
   ΔBIC 10 of the best (:func:`aotsim.field.psets.competing_fits`);
+* **undetected terms at their detection limit** – a term the diagnosis tested on
+  these logs and did not count (its refit, :func:`aotsim.field.psets.undetected_fits`)
+  may still be there below what the logs resolve. For the viscous term, whose share
+  grows with speed (1.4 % of the OBM friction at the logs' 6 mm/s, about half at the
+  wall's 235–423 mm/s), the case runs the refit with c_v at its one-sided 95 % upper
+  limit, ĉ_v + 1.645·σ(c_v) from the refit's covariance: the largest c_v these logs
+  cannot exclude at that level. (The other choice the issue offered, the smallest c_v
+  the diagnosis would have counted, needs a refit per trial value; the upper limit
+  comes with the refit.) Other tested terms enter as competing fits when within ΔBIC 10;
+* **tool spring rate** – when the case marks the tool's data as assumed
+  (``[oscillator] tool_data = "assumed"``, the default), the spring at each end of
+  :data:`TOOL_SPRINGS`, from a soft shock tool to the study's stiff spring (ΔWOB about
+  doubles between them on JHW-X: docs/validation.md);
 * **tool placement ±100 m**.
 
 Cheap by construction: a case is run on a coarser grid (:data:`BAND_DS`, 2 m,
@@ -32,12 +45,33 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
 
-__all__ = ["BAND_DS", "PLACEMENT_STEP", "BandCase", "band_cases", "grid_overrides", "assemble"]
+__all__ = [
+    "BAND_DS",
+    "PLACEMENT_STEP",
+    "TOOL_SPRINGS",
+    "UNDETECTED_TERMS",
+    "UPPER_95",
+    "BandCase",
+    "band_cases",
+    "detection_limit",
+    "grid_overrides",
+    "assemble",
+]
 
 #: grid spacing [m] of the band's runs (coarser cases keep their own)
 BAND_DS = 2.0
 #: tool placement moved by this much [m] either way
 PLACEMENT_STEP = 100.0
+#: spring rates [N/m] the band runs when the tool's data are assumed: a soft shock-tool
+#: spring (2e6 N/m, about 11 400 lbf/in; shock tools run 1e6–1e7) and the study's
+#: "high-stiffness spring" (1e8 N/m)
+TOOL_SPRINGS = (2e6, 1e8)
+#: one-sided 95 % quantile of the standard normal (the detection limit of a parameter)
+UPPER_95 = 1.6448536269514722
+#: terms whose detection limit the band runs: term -> its amplitude parameter (zero = absent)
+_AMPLITUDE = {"viscous": "c_v"}
+#: those terms: the refits the fitting scripts store when the diagnosis does not count them
+UNDETECTED_TERMS = tuple(_AMPLITUDE)
 
 
 @dataclass(frozen=True)
@@ -63,6 +97,28 @@ def held_law(wf: Any, v_top: float) -> Any:
     return replace(wf, model="+".join(terms), mu_c=mu, mu_s=mu)
 
 
+def detection_limit(refit: Mapping[str, Any], param: str) -> tuple[float, dict] | None:
+    """``(limit, set)``: the refit with ``param`` at its one-sided 95 % upper limit.
+
+    limit = |p̂| + :data:`UPPER_95` · σ(p̂) from the refit's standard error; None when the
+    refit has no finite standard error for it (the limit is then not defined).
+    """
+    entry = (refit.get("params") or {}).get(param)
+    if not isinstance(entry, Mapping):
+        return None
+    value, se = entry.get("value"), entry.get("stderr")
+    if not isinstance(value, (int, float)) or not isinstance(se, (int, float)):
+        return None
+    if not (math.isfinite(value) and math.isfinite(se)) or se < 0:
+        return None
+    limit = abs(float(value)) + UPPER_95 * float(se)
+    params = {
+        k: dict(v) if isinstance(v, Mapping) else {"value": v} for k, v in refit["params"].items()
+    }
+    params[param]["value"] = limit
+    return limit, {**refit, "params": params}
+
+
 def band_cases(
     case: Any,
     wf: Any,
@@ -71,8 +127,13 @@ def band_cases(
     unidentified: Sequence[Mapping[str, Any]] = (),
     v_top: float | None = None,
     competing: Sequence[Mapping[str, Any]] = (),
+    undetected: Sequence[Mapping[str, Any]] = (),
 ) -> tuple[list[BandCase], list[str]]:
-    """The band's cases for one law on one case, and notes on cases left out."""
+    """The band's cases for one law on one case, and notes on cases left out.
+
+    ``undetected``: ``[{"term", "set"}]``, the refits with a term the diagnosis did
+    not count (:func:`aotsim.field.psets.undetected_fits`).
+    """
     from aotsim.case.friction import from_parameter_set, set_label
 
     notes: list[str] = []
@@ -121,6 +182,49 @@ def band_cases(
                 friction=alt,
             )
         )
+    for u in undetected:
+        param = _AMPLITUDE.get(u["term"])
+        if param is None:
+            continue
+        got = detection_limit(u["set"], param)
+        v_lab = ((u["set"].get("constants") or {}).get("v_max")) or v_top
+        if got is None:
+            notes.append(
+                f"band: {u['term']} was tested on the lab logs and not counted, but its refit "
+                f"{set_label(u['set'])} has no finite standard error for {param}: its "
+                "detection limit is not defined"
+            )
+            continue
+        limit, refit = got
+        unit = ((u["set"].get("params") or {}).get(param) or {}).get("unit") or ""
+        upto = f" up to {v_lab * 1e3:.3g} mm/s" if isinstance(v_lab, (int, float)) else ""
+        try:
+            law = from_parameter_set(refit)
+        except ValueError as exc:
+            notes.append(f"band: {u['term']} at its detection limit left out: {exc}")
+            continue
+        out.append(
+            BandCase(
+                f"{param} at the detection limit of the lab logs (<= {limit:.3g} {unit}{upto}; "
+                f"fit {refit.get('provenance', {}).get('fit_id')}: {refit.get('model')}, "
+                f"{param} + 1.645 sigma)".replace("  ", " "),
+                "undetected",
+                friction=law,
+            )
+        )
+    osc = case.oscillator
+    if getattr(osc, "tool_data", "assumed") == "assumed":
+        for k in TOOL_SPRINGS:
+            if abs(k - osc.stiffness) > 0.01 * osc.stiffness:
+                what = "a soft shock-tool spring" if k < 1e7 else "the study's stiff spring"
+                out.append(
+                    BandCase(
+                        f"tool spring {k:.3g} N/m ({what}; the case's {osc.stiffness:.3g} N/m "
+                        "is assumed)",
+                        "tool",
+                        {"oscillator.stiffness": k},
+                    )
+                )
     d0 = case.oscillator.distance_from_bit
     for d in (d0 - PLACEMENT_STEP, d0 + PLACEMENT_STEP):
         if 0 < d < case.well.total_depth:

@@ -2,7 +2,9 @@
 
 For each combination with a parameter set (from the database or an export
 file) the case is run with that set, using the case's ``[fluids.FLUID]`` table
-for the fluid of the combination, and one row is reported.
+for the fluid of the combination, and one row is reported. ``delta_wob_N`` is the
+reading of the case's ``[wob] index``; ``indices`` holds both readings of the nominal
+run (``net_N``, ``static_to_dynamic_N``; :mod:`aotsim.solver.wob`).
 
 Uncertainty (``samples=N``): N parameter sets are drawn from the fit's
 multivariate normal N(p̂, Σ) over the varied parameters, truncated to the
@@ -20,12 +22,21 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from aotsim.field.figures import plot_wob_table
+from aotsim.field.names import ALL_COMBOS, FLUIDS, ROCKS, STEELS
 from aotsim.field.sweep import Task, execute
 
-STEELS = ("G105", "S135")
-FLUIDS = ("WBM", "OBM")
-ROCKS = ("sandstone", "shale", "limestone")
-ALL_COMBOS = tuple(f"{s}/{f}/{r}" for s in STEELS for f in FLUIDS for r in ROCKS)
+__all__ = [
+    "ALL_COMBOS",
+    "FLUIDS",
+    "ROCKS",
+    "STEELS",
+    "ComboRow",
+    "WobTable",
+    "combo_wob",
+    "plot_wob_table",
+    "sample_parameter_sets",
+]
 
 
 def sample_parameter_sets(pset: Mapping[str, Any], n: int, seed: int = 0) -> list[dict]:
@@ -118,6 +129,8 @@ class ComboRow:
     unidentified: tuple[Mapping[str, Any], ...] = ()
     fitted_range: Mapping[str, Any] | None = None
     notes: tuple[str, ...] = ()
+    index: str = "net"
+    indices: Mapping[str, float | None] = field(default_factory=dict)
 
     @property
     def flags(self) -> list[str]:
@@ -138,12 +151,15 @@ class ComboRow:
 
     def to_dict(self) -> dict[str, Any]:
         return {
+            "combo": self.combo,
             "steel": self.steel,
             "fluid": self.fluid,
             "rock": self.rock,
             "model": self.model,
             "fit_id": self.fit_id,
             "delta_wob_N": self.delta_wob_N,
+            "index": self.index,
+            "indices": dict(self.indices),
             "delta_wob_lo_N": self.delta_wob_lo_N,
             "delta_wob_hi_N": self.delta_wob_hi_N,
             "delta_wob_nominal_N": self.delta_wob_nominal_N,
@@ -179,6 +195,32 @@ class WobTable:
             "missing": list(self.missing),
         }
 
+    def to_pandas(self):
+        """One row per combination; SI units in the column names (:mod:`aotsim.field.show`)."""
+        from aotsim.field.show import wob_frame
+
+        return wob_frame(self)
+
+    def plot(self, ax: Any = None) -> Any:
+        """The report's bar chart (:func:`aotsim.field.figures.draw_wob_table`); the Axes."""
+        from aotsim.field.figures import draw_wob_table
+
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            ax = plt.figure(figsize=(8.5, 4.2)).add_subplot()
+        return draw_wob_table(self, ax)
+
+    def _repr_html_(self) -> str:
+        from aotsim.field.show import wob_html
+
+        return wob_html(self)
+
+    def __repr__(self) -> str:
+        from aotsim.field.show import wob_text
+
+        return wob_text(self)
+
 
 def combo_wob(
     case: Any,
@@ -194,6 +236,7 @@ def combo_wob(
     model: str | None = None,
     competing: Mapping[str, Sequence[Mapping[str, Any]]] | None = None,
     band: bool = True,
+    undetected: Mapping[str, Sequence[Mapping[str, Any]]] | None = None,
 ) -> WobTable:
     """Run ``case`` for every combination in ``sets`` (``combo -> parameter set``).
 
@@ -205,10 +248,19 @@ def combo_wob(
     workers, scheduler : as :func:`aotsim.field.sweep.execute` (default serial).
     competing : per combination, the fits competing with its set
         (:func:`aotsim.field.psets.competing_fits`), run as cases of the band.
+    undetected : per combination, the refits with a term the diagnosis did not count
+        (:func:`aotsim.field.psets.undetected_fits`): the band runs the term at its
+        detection limit.
     band : add the model-form band (:mod:`aotsim.field.band`) to every row; its cases
         run after the nominal runs (they depend on the flags those give).
     """
-    from aotsim.field.answer import band_from_results, band_tasks, field_notes, flags_for
+    from aotsim.field.answer import (
+        band_from_results,
+        band_tasks,
+        field_notes,
+        flags_for,
+        plan_notes,
+    )
     from aotsim.case.friction import from_parameter_set
 
     wanted = list(combos) if combos else list(ALL_COMBOS)
@@ -238,7 +290,11 @@ def combo_wob(
         flags[combo] = flags_for(sets[combo], wf, nominal["wall_speed_m_s"] or 0.0)
         if band:
             cases, runs, notes = band_tasks(
-                case.for_fluid(fluid), wf, flags[combo], (competing or {}).get(combo, ())
+                case.for_fluid(fluid),
+                wf,
+                flags[combo],
+                (competing or {}).get(combo, ()),
+                (undetected or {}).get(combo, ()),
             )
             first = len(band_runs)
             for over, law in runs:
@@ -280,6 +336,7 @@ def combo_wob(
                 for i in span
                 if band_results[i].get("error")
             ]
+            notes += plan_notes(s, flags[combo], row_band, nominal["wall_speed_m_s"] or 0.0)
         rows.append(
             ComboRow(
                 combo=combo,
@@ -301,69 +358,13 @@ def combo_wob(
                 unidentified=tuple(flags[combo]["unidentified"]),
                 fitted_range=flags[combo]["fitted_range"].to_dict(),
                 notes=tuple(notes),
+                index=getattr(case, "wob_index", "net"),
+                indices={
+                    "net_N": nominal["delta_wob_net_N"],
+                    "static_to_dynamic_N": nominal["delta_wob_static_to_dynamic_N"],
+                },
             )
         )
     return WobTable(
         case=getattr(case, "name", "case"), rows=tuple(rows), missing=missing, model=model
     )
-
-
-def plot_wob_table(table: WobTable, path) -> None:
-    """Bar chart of ΔWOB grouped by fluid and rock, one bar per steel, with 90 % intervals."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    groups = [(f, r) for f in FLUIDS for r in ROCKS]
-    fig, ax = plt.subplots(figsize=(8.5, 4.2))
-    band_labelled = False
-    width = 0.38
-    for k, steel in enumerate(STEELS):
-        placed = []  # (x, row) of this steel's bars
-        for g, (f, r) in enumerate(groups):
-            row = next((x for x in table.rows if x.combo == f"{steel}/{f}/{r}"), None)
-            if row is not None:
-                placed.append((g + (k - 0.5) * width, row))
-        if not placed:
-            continue
-        xs = [x for x, _ in placed]
-        ys = [row.delta_wob_N / 1e3 for _, row in placed]
-        err = [[], []]
-        for _, row in placed:
-            lo = row.delta_wob_lo_N if row.delta_wob_lo_N is not None else row.delta_wob_N
-            hi = row.delta_wob_hi_N if row.delta_wob_hi_N is not None else row.delta_wob_N
-            err[0].append(max(row.delta_wob_N - lo, 0) / 1e3)
-            err[1].append(max(hi - row.delta_wob_N, 0) / 1e3)
-        bars = ax.bar(xs, ys, width, yerr=err, capsize=3, label=steel)
-        colour = bars.patches[0].get_facecolor()
-        for x, row in placed:
-            y = row.delta_wob_N / 1e3
-            if row.band is not None:  # the model-form band, apart from the interval
-                lo, hi = row.band["low_N"] / 1e3, row.band["high_N"] / 1e3
-                eb = ax.errorbar(
-                    x + 0.3 * width,
-                    y,
-                    yerr=[[max(y - lo, 0)], [max(hi - y, 0)]],
-                    fmt="none",
-                    ecolor="0.25",
-                    elinewidth=1.2,
-                    capsize=5,
-                    label=None if band_labelled else "model-form band",
-                )
-                eb[-1][0].set_linestyle(":")
-                band_labelled = True
-            if row.flags:
-                ax.annotate("!", (x, y), ha="center", va="bottom", color=colour, weight="bold")
-    ax.set_xticks(range(len(groups)), [f"{f}\n{r}" for f, r in groups])
-    ax.set_ylabel("ΔWOB [kN]")
-    ax.set_title(
-        f"{table.case}: weight-on-bit increase per combination\n"
-        "bars: 90 % parameter interval; dotted: model-form band; !: flagged parameters",
-        fontsize=9,
-    )
-    ax.legend()
-    ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)

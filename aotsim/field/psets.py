@@ -19,7 +19,7 @@ import json
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-__all__ = ["DELTA_BIC", "SetSource", "read_sets", "competing_fits", "fit_id"]
+__all__ = ["DELTA_BIC", "SetSource", "read_sets", "competing_fits", "undetected_fits", "fit_id"]
 
 #: fits within this BIC of the best one for the same data are competing explanations
 DELTA_BIC = 10.0
@@ -36,6 +36,10 @@ class SetSource:
     def competing(self, combo: str, chosen: Mapping[str, Any]) -> list[dict[str, Any]]:
         """The fits competing with ``chosen`` for ``combo`` (see :func:`competing_fits`)."""
         return competing_fits(self.every.get(combo, []), chosen)
+
+    def undetected(self, combo: str, chosen: Mapping[str, Any]) -> list[dict[str, Any]]:
+        """The refits of ``chosen``'s data with one more term (see :func:`undetected_fits`)."""
+        return undetected_fits(self.every.get(combo, []), chosen)
 
 
 def fit_id(pset: Mapping[str, Any]) -> Any:
@@ -125,3 +129,36 @@ def competing_fits(
         and s.get("model") != chosen.get("model")
     ]
     return sorted(out, key=lambda d: d["delta_bic"])
+
+
+def _terms(pset: Mapping[str, Any]) -> frozenset[str]:
+    return frozenset(str(pset.get("model") or "").split("+")) - {""}
+
+
+def undetected_fits(
+    group: Sequence[Mapping[str, Any]], chosen: Mapping[str, Any]
+) -> list[dict[str, Any]]:
+    """Fits of the same data as ``chosen`` whose model is ``chosen``'s plus one term.
+
+    The diagnosis tests each candidate term by such a refit and keeps the model
+    without it when the term does not count (``scripts/demo.py`` and
+    ``scripts/diagnosed_fits.py`` store those refits). So a term here is one the lab
+    logs did not detect; the band runs it at its detection limit
+    (:func:`aotsim.field.band.band_cases`). Returns ``[{"term", "set"}]``, one per
+    term (its latest refit), sorted by term.
+    """
+    key = _logs_key(chosen)
+    if not any(key):
+        return []
+    base = _terms(chosen)
+    latest: dict[str, Mapping[str, Any]] = {}
+    for s in sorted(group, key=_rank):
+        extra = _terms(s) - base
+        if (
+            _logs_key(s) == key
+            and s.get("target") == chosen.get("target")
+            and base < _terms(s)
+            and len(extra) == 1
+        ):
+            latest[next(iter(extra))] = s
+    return [{"term": t, "set": dict(latest[t])} for t in sorted(latest)]

@@ -26,6 +26,8 @@ __all__ = ["RESULT_FIELDS", "Task", "execute", "local_cluster", "run_point", "ru
 
 RESULT_FIELDS = (
     "delta_wob_N",
+    "delta_wob_net_N",
+    "delta_wob_static_to_dynamic_N",
     "vibration_length_m",
     "hookload_pre_N",
     "hookload_avg_N",
@@ -52,6 +54,8 @@ def run_point(
         c = c.replace(dict(overrides))
     res = run(c, pset, **dict(options or {}))
     d = res.to_dict()
+    d["delta_wob_net_N"] = d["indices"]["net_N"]
+    d["delta_wob_static_to_dynamic_N"] = d["indices"]["static_to_dynamic_N"]
     return {k: _float(d.get(k)) for k in RESULT_FIELDS}
 
 

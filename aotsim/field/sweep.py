@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import csv
 import itertools
-import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +24,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from aotsim.errors import CaseError
+from aotsim.field.figures import plot_sweep
 from aotsim.field.runner import RESULT_FIELDS, Task, execute, run_point, run_task
 
 __all__ = [
@@ -201,12 +201,18 @@ def sweep(
         skipped=len(tasks) - len(todo),
         elapsed_s=time.perf_counter() - t0,
         out=str(out) if out else None,
+        index=getattr(case, "wob_index", "net"),
     )
 
 
 @dataclass(frozen=True)
 class SweepResult:
-    """All points of a sweep (fresh and resumed), in grid order."""
+    """All points of a sweep (fresh and resumed), in grid order.
+
+    Each row has ``delta_wob_N`` (the reading ``index`` names) and both readings,
+    ``delta_wob_net_N`` and ``delta_wob_static_to_dynamic_N`` (also the CSV's columns);
+    :meth:`to_dict` adds them as ``"indices"`` too, as ``aotsim run`` and ``wob`` do.
+    """
 
     case: str
     varies: tuple[Vary, ...]
@@ -214,6 +220,7 @@ class SweepResult:
     skipped: int
     elapsed_s: float
     out: str | None
+    index: str = "net"
 
     def best(self) -> dict[str, dict]:
         """Per combination, the point with the largest ΔWOB."""
@@ -229,8 +236,18 @@ class SweepResult:
     def to_dict(self) -> dict[str, Any]:
         return {
             "case": self.case,
+            "index": self.index,
             "vary": [v.to_dict() for v in self.varies],
-            "rows": [dict(r) for r in self.rows],
+            "rows": [
+                dict(r)
+                | {
+                    "indices": {
+                        "net_N": r.get("delta_wob_net_N"),
+                        "static_to_dynamic_N": r.get("delta_wob_static_to_dynamic_N"),
+                    }
+                }
+                for r in self.rows
+            ],
             "points": len(self.rows),
             "skipped": self.skipped,
             "elapsed_s": self.elapsed_s,
@@ -238,116 +255,33 @@ class SweepResult:
             "best": self.best(),
         }
 
+    def to_pandas(self):
+        """One row per point; SI units in the column names (:mod:`aotsim.field.show`)."""
+        from aotsim.field.show import sweep_frame
 
-def plot_sweep(result: SweepResult, out_dir: str | Path) -> list[Path]:
-    """Heat maps (two swept keys) or line plots (one key; others as separate lines) of ΔWOB."""
-    import matplotlib
+        return sweep_frame(self)
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    def plot(self, ax: Any = None, combo: str | None = None) -> Any:
+        """The heat map or lines of one combination (default the first), as ``--plots`` draws
+        it (:func:`aotsim.field.figures.draw_sweep`); the Axes."""
+        from aotsim.field.figures import draw_sweep
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    paths = []
-    keys = [v.key for v in result.varies]
-    combos = list(dict.fromkeys(r["combo"] for r in result.rows))
-    for combo in combos:
-        rows = [r for r in result.rows if r["combo"] == combo]
-        safe = combo.replace("/", "_")
-        fig, ax = plt.subplots(figsize=(6.4, 4.6))
-        fx = display(result.varies[0])[0]
-        if len(keys) == 2:
-            fy = display(result.varies[1])[0]
-            xs = sorted({r[keys[0]] for r in rows})
-            ys = sorted({r[keys[1]] for r in rows})
-            z = np.full((len(ys), len(xs)), np.nan)
-            for r in rows:
-                z[ys.index(r[keys[1]]), xs.index(r[keys[0]])] = (r["delta_wob_N"] or math.nan) / 1e3
-            im = ax.pcolormesh(fx * _edges(xs), fy * _edges(ys), z, shading="flat", cmap="viridis")
-            fig.colorbar(im, ax=ax, label="ΔWOB [kN]")
-            ax.set_xlabel(_label(result.varies[0]))
-            ax.set_ylabel(_label(result.varies[1]))
-        else:
-            k0 = keys[0]
-            others = keys[1:]
-            groups: dict[tuple, list] = {}
-            for r in rows:
-                groups.setdefault(tuple(r[k] for k in others), []).append(r)
-            for gk, g in groups.items():
-                g = sorted(g, key=lambda r: r[k0])
-                lbl = (
-                    ", ".join(
-                        f"{k.split('.')[-1].replace('_', ' ')} = {val * display(vv)[0]:g} "
-                        f"{display(vv)[1]}"
-                        for k, val, vv in zip(others, gk, result.varies[1:])
-                    )
-                    or None
-                )
-                ax.plot(
-                    [fx * r[k0] for r in g],
-                    [(r["delta_wob_N"] or math.nan) / 1e3 for r in g],
-                    "o-",
-                    label=lbl,
-                )
-            ax.set_xlabel(_label(result.varies[0]))
-            ax.set_ylabel("ΔWOB [kN]")
-            if others:
-                ax.legend(fontsize=7)
-            ax.grid(alpha=0.3)
-        ax.set_title(f"{result.case}: {combo}")
-        fig.tight_layout()
-        p = out_dir / f"sweep_{safe}.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
-    return paths
+        combos = list(dict.fromkeys(r["combo"] for r in self.rows))
+        if not combos:
+            raise ValueError("the sweep has no points to plot")
+        if combo is not None and combo not in combos:
+            raise ValueError(f"no points for {combo!r}; the sweep has {combos}")
+        if ax is None:
+            import matplotlib.pyplot as plt
 
+            ax = plt.figure(figsize=(6.4, 4.6)).add_subplot()
+        return draw_sweep(self, combo or combos[0], ax)
 
-def _edges(v: Sequence[float]) -> np.ndarray:
-    v = np.asarray(v, dtype=float)
-    if len(v) == 1:
-        return np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] == 0 else v[0] * np.array([0.95, 1.05])
-    mid = 0.5 * (v[1:] + v[:-1])
-    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+    def _repr_html_(self) -> str:
+        from aotsim.field.show import sweep_html
 
+        return sweep_html(self)
 
-#: how a swept key is shown: (factor from SI, unit) for the keys engineers sweep, else by
-#: the SI unit's dimension (a force in kN, a rate in Hz, a speed in m/h …)
-_DISPLAY_KEYS: dict[str, tuple[float, str]] = {
-    "oscillator.force_amplitude": (1e-3, "kN"),
-    "oscillator.frequency": (1.0, "Hz"),
-    "oscillator.distance_from_bit": (1.0, "m"),
-    "oscillator.stiffness": (1e-6, "kN/mm"),
-    "oscillator.tool_mass": (1.0, "kg"),
-    "oscillator.damping": (1e-3, "kN·s/m"),
-    "operation.rop": (3600.0, "m/h"),
-    "operation.wob": (1e-3, "kN"),
-    "pump.flow_rate": (6e4, "L/min"),
-    "fluid.density": (1e-3, "g/cm³"),
-    "fluid.viscosity": (1e3, "cP"),
-}
-_DISPLAY_UNITS: dict[str, tuple[float, str]] = {
-    "kilogram * meter / second ** 2": (1e-3, "kN"),
-    "1 / second": (1.0, "Hz"),
-    "meter": (1.0, "m"),
-    "meter / second": (3600.0, "m/h"),
-    "kilogram / second ** 2": (1e-6, "kN/mm"),
-    "kilogram": (1.0, "kg"),
-    "second": (1.0, "s"),
-    "meter ** 3 / second": (6e4, "L/min"),
-    "kilogram / meter ** 3": (1e-3, "g/cm³"),
-}
-
-
-def display(v: Vary) -> tuple[float, str]:
-    """(factor from SI, unit) to show a swept key's values in engineering units."""
-    if v.key in _DISPLAY_KEYS:
-        return _DISPLAY_KEYS[v.key]
-    return _DISPLAY_UNITS.get(v.unit, (1.0, v.unit))
-
-
-def _label(v: Vary) -> str:
-    """``force amplitude [kN]``: the key's last part in words, with a display unit."""
-    _, unit = display(v)
-    name = v.key.rsplit(".", 1)[-1].replace("_", " ")
-    return f"{name} [{unit}]" if unit else name
+    def __repr__(self) -> str:
+        keys = ", ".join(v.key for v in self.varies)
+        return f"SweepResult({self.case}: {len(self.rows)} points over {keys}, index {self.index})"

@@ -89,6 +89,8 @@ def simulate(
                 k,
                 s.rec,
                 s.facc,
+                s.faacc,
+                s.vaacc,
                 s.uacc,
                 s.vmin,
                 s.vmax,

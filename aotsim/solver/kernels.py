@@ -181,6 +181,8 @@ def _kernel(
     nsteps,
     rec,
     facc,
+    faacc,
+    vaacc,
     uacc,
     vmin,
     vmax,
@@ -222,7 +224,7 @@ def _kernel(
         while free < M and bn[free + 1] == 0.0 and fs[free + 1] == 0.0:
             free += 1
     dv[1 : free + 1] = 0.0
-    win = (ib, facc, uacc, vmin, vmax)
+    win = (ib, facc, faacc, vaacc, uacc, vmin, vmax)
     odd = False
     vu0 = vd0 = spring = 0.0
     for n in range(n0, n0 + nsteps):
@@ -286,7 +288,10 @@ def _kernel(
                 g[free:],
             )
             bnf, Mf = bn[free:], M - free
-            wf = (ib[free:], facc[free:], uacc[free:], vmin[free:], vmax[free:])
+            wf = (
+                ib[free:], facc[free:], faacc[free:], vaacc[free:], uacc[free:], vmin[free:],
+                vmax[free:],
+            )  # fmt: skip
             if not (keep_dv or in_win):
                 if level == LEVEL_COULOMB:
                     _bare_coulomb(Mf, Uf, Unf, vf, dvf, kf, af, bf, gf, bnf, dt, mu_c, mu0)
@@ -360,9 +365,12 @@ def _kernel(
             acc[2] += wob
             # a fused sweep has accumulated nodes 1..M already
             for i in range(1 if fused else M + 1):
-                facc[i] += dv[i] * ib[i]
+                fi = dv[i] * ib[i]
+                facc[i] += fi
+                faacc[i] += abs(fi)
                 uacc[i] += U[i + 1]
                 vi = v[i]
+                vaacc[i] += abs(vi)
                 vmin[i] = _lower(vi, vmin[i])
                 vmax[i] = _higher(vi, vmax[i])
         if n % check_every == 0 or n == n0 + nsteps - 1:

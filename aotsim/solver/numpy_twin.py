@@ -78,6 +78,8 @@ def _numpy_steps(
     nsteps,
     rec,
     facc,
+    faacc,
+    vaacc,
     uacc,
     vmin,
     vmax,
@@ -197,6 +199,8 @@ def _numpy_steps(
             acc[1] += hl
             acc[2] += wob
             facc += dv * ib
+            faacc += np.abs(dv * ib)
+            vaacc += np.abs(v)
             uacc += U[1 : M + 2]
             np.minimum(vmin, v, out=vmin)
             np.maximum(vmax, v, out=vmax)

@@ -109,6 +109,7 @@ class Problem:
     max_settle_time: float = 200.0  # [s] cap of the steady rule
     steady_rule: str = "extrapolate"  # or "window" (steady_rule.RULES)
     update_contact: bool = True  # contact force from each block's mean tension
+    index: str = "net"  # the ΔWOB reading SimResult.delta_wob reports (case [wob] index)
 
 
 def _mu_at(speed: float, wf: WallFriction, fast: bool) -> float:
@@ -198,6 +199,7 @@ def make_problem(
     max_settle_time: float = 200.0,
     update_contact: bool = True,
     steady_rule: str = "extrapolate",
+    index: str = "net",
 ) -> Problem:
     """Steady state, stability check, time step and averaging window for a chain.
 
@@ -275,6 +277,7 @@ def make_problem(
         max_settle_time=max(float(max_settle_time), start * dt),
         update_contact=update_contact,
         steady_rule=steady_rule,
+        index=index,
     )
 
 
@@ -358,4 +361,5 @@ def problem_from_case(
         ),
         update_contact=opts.update_contact,
         steady_rule=opts.steady_rule,
+        index=getattr(case, "wob_index", "net"),
     )

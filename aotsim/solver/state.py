@@ -37,6 +37,8 @@ class _State:
     g: np.ndarray
     rec: np.ndarray
     facc: np.ndarray
+    faacc: np.ndarray
+    vaacc: np.ndarray
     uacc: np.ndarray
     vmin: np.ndarray
     vmax: np.ndarray
@@ -132,6 +134,8 @@ def _arrays(pb: Problem) -> tuple[tuple, np.ndarray, np.ndarray, _State]:
         g=g0.copy(),
         rec=rec,
         facc=np.zeros(n),
+        faacc=np.zeros(n),
+        vaacc=np.zeros(n),
         uacc=np.zeros(n),
         vmin=np.full(n, np.inf),
         vmax=np.full(n, -np.inf),

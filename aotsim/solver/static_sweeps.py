@@ -90,15 +90,19 @@ def _higher(typingctx, x, y):
 
 @njit(inline="always", **JIT_HOT)
 def _accumulate(i, f, vn, uc, win):
-    """Averaging-window sums of node i: friction, displacement, velocity range.
+    """Averaging-window sums of node i: friction, its magnitude, speed, displacement, velocity
+    range.
 
-    ``win`` = (ib, facc, uacc, vmin, vmax). Done inside the sweep while f, vn, uc
+    ``win`` = (ib, facc, faacc, vaacc, uacc, vmin, vmax). Done inside the sweep while f, vn, uc
     are in registers, and the impulse array dv is then not written (on JHW-X the
     arrays live in L2: a separate pass after the sweep, reading dv, U and v again,
     made the window steps 1.8 ns/node-update; fused 1.55).
     """
-    ib, facc, uacc, vmin, vmax = win
-    facc[i] += f * ib[i]
+    ib, facc, faacc, vaacc, uacc, vmin, vmax = win
+    fi = f * ib[i]
+    facc[i] += fi
+    faacc[i] += abs(fi)
+    vaacc[i] += abs(vn)
     uacc[i] += uc
     vmin[i] = _lower(vn, vmin[i])  # not a conditional expression: see _lower
     vmax[i] = _higher(vn, vmax[i])
@@ -217,9 +221,10 @@ def _free(L, U, Un, v, k, a, b, g, dt):
 def _free_window(L, U, Un, v, k, a, b, g, dt, win):
     """:func:`_free` in the averaging window: displacement sums and velocity range
     (the friction sum of these nodes gains nothing)."""
-    _ib, _facc, uacc, vmin, vmax = win
+    _ib, _facc, _faacc, vaacc, uacc, vmin, vmax = win
     for i in range(1, L + 1):
         vn, uc = _node_free(i, U, Un, v, k, a, b, g, dt)
+        vaacc[i] += abs(vn)
         uacc[i] += uc
         vmin[i] = _lower(vn, vmin[i])
         vmax[i] = _higher(vn, vmax[i])

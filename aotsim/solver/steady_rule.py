@@ -222,13 +222,16 @@ def steady_window(
     nspan = max(1, int(math.ceil(4.0 * transit / (block * pb.dt) - 1e-9)))
     extrapolate = getattr(pb, "steady_rule", "extrapolate") == "extrapolate"
     advance(start)
-    blocks: list[tuple] = []  # per block: (t_end, u_bit_start, facc, uacc, vmin, vmax, acc)
+    # per block: (t_end, u_bit_start, facc, uacc, vmin, vmax, acc, faacc, vaacc)
+    blocks: list[tuple] = []
     hist: list[tuple[float, float, float]] = []  # per window: (t_end, ΔWOB, creep)
     estimates: dict[int, dict] = {}
     settled, drift, chosen = False, math.inf, None
     while True:
         ic[7], ic[8] = start, start + block
         s.facc[:] = 0.0
+        s.faacc[:] = 0.0
+        s.vaacc[:] = 0.0
         s.uacc[:] = 0.0
         s.vmin[:] = np.inf
         s.vmax[:] = -np.inf
@@ -244,6 +247,8 @@ def steady_window(
                 s.vmin.copy(),
                 s.vmax.copy(),
                 s.acc[:3].copy(),
+                s.faacc.copy(),
+                s.vaacc.copy(),
             )
         )
         if on_block is not None:
@@ -279,14 +284,14 @@ def steady_window(
         start += block
     # the averaging window: the last nspan blocks (whole periods, two round trips)
     win = blocks[-nspan:]
-    sums = [sum(b[i] for b in win) for i in (2, 3, 6)]
+    sums = [sum(b[i] for b in win) for i in (2, 3, 6, 7, 8)]
     if chosen is not None:
         # the creep still to come, by the fitted weight: S_k + w·(S_k − S_j)
         w = chosen["weight"]
-        before = [sum(b[i] for b in blocks[-2 * nspan : -nspan]) for i in (2, 3, 6)]
+        before = [sum(b[i] for b in blocks[-2 * nspan : -nspan]) for i in (2, 3, 6, 7, 8)]
         sums = [sk + w * (sk - sj) for sk, sj in zip(sums, before)]
         sums[2][0] = sum(b[6][0] for b in win)  # the step count is not extrapolated
-    s.facc[:], s.uacc[:], s.acc[:3] = sums
+    s.facc[:], s.uacc[:], s.acc[:3], s.faacc[:], s.vaacc[:] = sums
     s.vmin[:] = np.min([b[4] for b in win], axis=0)
     s.vmax[:] = np.max([b[5] for b in win], axis=0)
     s.window = (start + block - len(win) * block, start + block)

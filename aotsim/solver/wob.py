@@ -12,10 +12,28 @@ round(1/(f·Δt)) and the window is whole cycles to within one step).
   at the ends and tool faces);
 * f_avg,i  – the mean over the window of the friction the scheme applied to
   node i (stick forces included);
-* ΔWOB = Σ_i (f_pre,i − f_avg,i) – the nodes are the elements of the study's
-  sum Σ (f_pre − f_avg)·Δs;
-* vibration length – Σ ℓ_i over the nodes whose mean friction fell by more
-  than 1 % (f_avg,i < 0.99·f_pre,i, counted only where f_pre,i > 0).
+* vibration zone Z – the nodes whose mean friction fell by more than 1 %
+  (f_avg,i < 0.99·f_pre,i, counted only where f_pre,i > 0); the vibration
+  length is Σ ℓ_i over Z.
+
+Two readings of the study's sum Σ (f_pre − f_avg)·Δx (``[wob] index``; both are
+always computed, ``SimResult.delta_wob`` reports the chosen one):
+
+* ``net`` (default): ΔWOB = Σ_i (f_pre,i − f_avg,i) over all nodes, the signed
+  mean friction before minus with the tool. By the string's mean force balance
+  (the hook lowered at ROP, mean acceleration zero) this is the mean force the
+  wall no longer takes, so it is what the bit feels: the WOB increase at a held
+  hook load (``mode = "force"`` simulates it directly);
+* ``static_to_dynamic``: ΔWOB_sd = Σ_{i∈Z} (μ(0)·N_i − ⟨|f_i|⟩ − c_v·N_i·⟨|v_i|⟩),
+  the static friction of the zone's nodes at rest (μ(0) the law's level at zero
+  speed, μ_s or μ_c; N_i the contact force per node before the excitation)
+  against the mean magnitude of the friction with the tool (the viscous wall term
+  c_v·N·v included: while sliding it points the same way as the dry friction,
+  while stuck it is zero). This is the study's "static friction converted into
+  dynamic" of a string at rest: it counts how much holding force the vibration
+  frees, not the net force that reaches the bit (a node that slides back and forth
+  has ⟨f⟩ ≈ 0 but ⟨|f|⟩ ≈ μ_k·N). It scales with μ_s/μ_k − 1 where the net
+  relief scales with μ_k.
 
 In force-controlled mode (hook load held, bit on a rock spring) the WOB itself
 changes; ``wob_avg − wob_pre`` is the simulated WOB increase to compare with
@@ -30,7 +48,10 @@ from typing import Any
 
 import numpy as np
 
+from aotsim.case.settings import WOB_INDICES
+
 __all__ = [
+    "INDICES",
     "RECORD_FIELDS",
     "SimResult",
     "build_result",
@@ -71,28 +92,61 @@ def tool_balance_tolerance(force_amplitude: float, ds: float) -> float:
     return 0.15 * max(abs(force_amplitude), 1e3) * max(1.0, ds)
 
 
+#: the readings of the ΔWOB index (the module docstring defines them)
+INDICES = WOB_INDICES
+
+
 def delta_wob(f_pre: np.ndarray, f_avg: np.ndarray) -> float:
-    """ΔWOB = Σ (f_pre,i − f_avg,i) [N] over node forces."""
+    """Net ΔWOB = Σ (f_pre,i − f_avg,i) [N] over node forces."""
     return float(np.sum(np.asarray(f_pre) - np.asarray(f_avg)))
+
+
+def vibration_zone(f_pre: np.ndarray, f_avg: np.ndarray, drop: float = 0.01) -> np.ndarray:
+    """Mask of the nodes whose mean friction fell by more than ``drop`` (relative)."""
+    f_pre = np.asarray(f_pre)
+    live = f_pre > 1e-12 * max(float(np.max(np.abs(f_pre))), 1e-300)
+    return live & (np.asarray(f_avg) < (1.0 - drop) * f_pre)
 
 
 def vibration_length(
     f_pre: np.ndarray, f_avg: np.ndarray, node_length: np.ndarray, drop: float = 0.01
 ) -> float:
     """String length [m] where the mean friction fell by more than ``drop`` (relative)."""
-    f_pre = np.asarray(f_pre)
-    live = f_pre > 1e-12 * max(float(np.max(np.abs(f_pre))), 1e-300)
-    fell = live & (np.asarray(f_avg) < (1.0 - drop) * f_pre)
-    return float(np.sum(np.asarray(node_length)[fell]))
+    return float(np.sum(np.asarray(node_length)[vibration_zone(f_pre, f_avg, drop)]))
+
+
+def static_to_dynamic(
+    f_static: np.ndarray,
+    f_pre: np.ndarray,
+    f_avg: np.ndarray,
+    f_abs_avg: np.ndarray,
+    viscous_abs_avg: np.ndarray | float = 0.0,
+    drop: float = 0.01,
+) -> float:
+    """The study's reading ΔWOB_sd = Σ_{i∈Z} (f_static,i − ⟨|f_i|⟩ − ⟨|f_v,i|⟩) [N].
+
+    Parameters
+    ----------
+    f_static : the static friction of each node at rest, μ(0)·N_i [N]
+    f_pre, f_avg : signed mean friction per node before and with the tool [N]
+      (they set the zone Z, :func:`vibration_zone`)
+    f_abs_avg : mean magnitude of the dry wall friction per node with the tool [N]
+    viscous_abs_avg : mean magnitude of the viscous wall term c_v·N_i·⟨|v_i|⟩ [N]
+    """
+    zone = vibration_zone(f_pre, f_avg, drop)
+    rest = np.asarray(f_static) - np.asarray(f_abs_avg) - np.asarray(viscous_abs_avg)
+    return float(np.sum(rest[zone]))
 
 
 @dataclass(frozen=True, eq=False)
 class SimResult:
     """Outcome of one run: indices, profiles (per node / link) and recorded signals.
 
-    Scalars are SI (N, m, s). ``signals`` maps the names of
-    :data:`RECORD_FIELDS` (without ``t``) to arrays sampled at
-    ``t``; profiles: ``s`` and ``node_length`` per node, ``friction_pre`` /
+    ``delta_wob`` is the reading ``index`` names (``"net"`` or
+    ``"static_to_dynamic"``); ``delta_wob_net`` and ``delta_wob_static_to_dynamic``
+    are both readings (the module docstring defines them). Scalars are SI (N, m, s).
+    ``signals`` maps the names of :data:`RECORD_FIELDS` (without ``t``) to arrays
+    sampled at ``t``; profiles: ``s`` and ``node_length`` per node, ``friction_pre`` /
     ``friction_avg`` [N per node], ``normal`` [N/m], ``v_min``/``v_max``
     [m/s] over the window, ``s_link`` with ``tension_pre``/``tension_avg`` [N].
     """
@@ -142,6 +196,19 @@ class SimResult:
     delta_wob_window: float = float("nan")
     normal_avg: np.ndarray | None = field(default=None, repr=False)
     buckling: dict | None = field(default=None, repr=False)
+    index: str = "net"
+    delta_wob_net: float = float("nan")
+    delta_wob_static_to_dynamic: float = float("nan")
+    friction_abs_avg: np.ndarray | None = field(default=None, repr=False)
+    friction_static: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def indices(self) -> dict[str, float]:
+        """Both readings of ΔWOB [N]: ``{"net_N": …, "static_to_dynamic_N": …}``."""
+        return {
+            "net_N": self.delta_wob_net,
+            "static_to_dynamic_N": self.delta_wob_static_to_dynamic,
+        }
 
     @property
     def simulated_time(self) -> float:
@@ -177,6 +244,8 @@ class SimResult:
         """JSON-ready summary (the ``aotsim run --json`` object); ``arrays`` adds profiles."""
         out: dict[str, Any] = {
             "delta_wob_N": self.delta_wob,
+            "index": self.index,
+            "indices": self.indices,
             "vibration_length_m": self.vibration_length,
             "hookload_pre_N": self.hookload_pre,
             "hookload_avg_N": self.hookload_avg,
@@ -235,57 +304,51 @@ class SimResult:
 
         return pd.DataFrame(self.signals, index=pd.Index(self.t, name="t"))
 
-    def plot(self, directory: str | Path) -> list[Path]:
-        """Write ``profiles.png``, ``velocity_envelope.png``, ``histories.png``; return paths."""
-        import matplotlib
+    def plot(self, ax: Any = None, kind: str = "friction") -> Any:
+        """One panel of the run on ``ax`` (a new figure when None); returns the Axes.
 
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
+        ``kind``: ``"tension"``, ``"friction"``, ``"velocity"``, ``"hook_load"`` or
+        ``"wob"`` (:func:`aotsim.solver.figures.draw`, what ``aotsim run --plots`` draws).
+        """
+        from aotsim.solver.figures import draw
 
-        d = Path(directory)
-        d.mkdir(parents=True, exist_ok=True)
-        paths = []
-        fig, ax = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-        ax[0].plot(self.s_link, self.tension_pre / 1e3, label="before excitation")
-        ax[0].plot(self.s_link, self.tension_avg / 1e3, label="mean with excitation")
-        ax[0].set_ylabel("axial force [kN]")
-        ax[0].legend()
-        ax[1].plot(self.s, self.friction_pre / self.node_length, label="before")
-        ax[1].plot(self.s, self.friction_avg / self.node_length, label="mean with excitation")
-        ax[1].set_ylabel("wall friction [N/m]")
-        ax[1].set_xlabel("arc length from hook s [m]")
-        ax[1].legend()
-        fig.suptitle(
-            f"ΔWOB = {self.delta_wob / 1e3:.2f} kN, vibration length {self.vibration_length:.0f} m"
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            ax = plt.figure(figsize=(8, 4)).add_subplot()
+        return draw(self, ax, kind)
+
+    def save_plots(self, directory: str | Path) -> list[Path]:
+        """Write ``profiles.png``, ``velocity_envelope.png``, ``histories.png``; their paths."""
+        from aotsim.solver.figures import save_plots
+
+        return save_plots(self, directory)
+
+    def _repr_html_(self) -> str:
+        from aotfit.htmlout import html_table
+
+        rows = [
+            ("ΔWOB", f"{self.delta_wob / 1e3:.2f} kN ({self.index})"),
+            ("net / static→dynamic", f"{self.delta_wob_net / 1e3:.2f} / "
+             f"{self.delta_wob_static_to_dynamic / 1e3:.2f} kN"),
+            ("vibration length", f"{self.vibration_length:.0f} m"),
+            ("hook load", f"{self.hookload_pre / 1e3:.1f} → {self.hookload_avg / 1e3:.1f} kN"),
+            ("wall friction", f"{self.friction_pre_total / 1e3:.1f} → "
+             f"{self.friction_avg_total / 1e3:.1f} kN"),
+            ("wall speed", f"{self.wall_speed * 1e3:.0f} mm/s"),
+            ("friction", f"{self.friction_model} ({self.params_source})"),
+            ("run", f"{self.nodes} nodes, {self.simulated_time:.3g} s simulated, window "
+             f"{self.window[0]:.2f}–{self.window[1]:.2f} s, settled {self.settled}"),
+        ]  # fmt: skip
+        return html_table(["", "value"], rows, "aotsim run", self.notes)
+
+    def __repr__(self) -> str:
+        return (
+            f"SimResult(ΔWOB {self.delta_wob / 1e3:.2f} kN ({self.index}; net "
+            f"{self.delta_wob_net / 1e3:.2f}, static→dynamic "
+            f"{self.delta_wob_static_to_dynamic / 1e3:.2f} kN), vibration length "
+            f"{self.vibration_length:.0f} m, {self.nodes} nodes, {len(self.notes)} notes)"
         )
-        fig.tight_layout()
-        paths.append(d / "profiles.png")
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
-        fig, ax = plt.subplots(figsize=(8, 4))
-        ax.fill_between(
-            self.s, self.v_min * 1e3, self.v_max * 1e3, alpha=0.5, label="min..max over the window"
-        )
-        ax.set_xlabel("arc length from hook s [m]")
-        ax.set_ylabel("axial velocity [mm/s]")
-        ax.legend()
-        fig.tight_layout()
-        paths.append(d / "velocity_envelope.png")
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
-        fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-        ax[0].plot(self.t, self.signals["hook_load"] / 1e3)
-        ax[0].set_ylabel("hook load [kN]")
-        ax[1].plot(self.t, self.signals["wob"] / 1e3)
-        ax[1].set_ylabel("WOB [kN]")
-        ax[1].set_xlabel("t [s]")
-        for a in ax:
-            a.axvspan(*self.window, color="0.9")
-        fig.tight_layout()
-        paths.append(d / "histories.png")
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
-        return paths
 
 
 def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") -> SimResult:
@@ -295,8 +358,16 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
     if nw <= 0:
         raise ValueError("the run ended before the averaging window")
     f_avg = state.facc / nw
+    f_abs = state.faacc / nw
     u_avg = state.uacc / nw
     f_pre = st.friction
+    f_static = wf.static_coefficient * st.normal_node
+    viscous_abs = wf.c_v_per_n * st.normal_node * (state.vaacc / nw)
+    net = delta_wob(f_pre, f_avg)
+    sd = static_to_dynamic(f_static, f_pre, f_avg, f_abs, viscous_abs)
+    index = getattr(pb, "index", "net")
+    if index not in INDICES:
+        raise ValueError(f"index must be one of {INDICES}, got {index!r}")
     tension_avg = ch.k_right[:-1] * np.diff(u_avg)
     window = getattr(state, "window", None) or pb.window
     n_steps = getattr(state, "n_steps", 0) or pb.n_steps
@@ -325,7 +396,7 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
     period = 1.0 / dr.frequency
     s_link = 0.5 * (ch.s[1:] + ch.s[:-1])
     return SimResult(
-        delta_wob=delta_wob(f_pre, f_avg),
+        delta_wob=net if index == "net" else sd,
         vibration_length=vibration_length(f_pre, f_avg, ch.length),
         hookload_pre=float(st.hookload),
         hookload_avg=float(state.acc[1] / nw),
@@ -367,7 +438,12 @@ def build_result(pb: Any, state: Any, elapsed: float, backend: str = "numba") ->
         drift=float(steady.get("drift", float("nan"))),
         settle_history=tuple(steady.get("history", ())),
         steady_rule=str(steady.get("rule", "")),
-        delta_wob_window=float(steady.get("delta_wob_window", delta_wob(f_pre, f_avg))),
+        delta_wob_window=float(steady.get("delta_wob_window", net)),
         normal_avg=np.asarray(steady.get("normal_avg", st.normal)).copy(),
         buckling=buck,
+        index=index,
+        delta_wob_net=net,
+        delta_wob_static_to_dynamic=sd,
+        friction_abs_avg=f_abs,
+        friction_static=f_static,
     )

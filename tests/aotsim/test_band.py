@@ -9,12 +9,12 @@ from pathlib import Path
 
 import pytest
 
-from aotsim.field.band import band_cases, held_law
+from aotsim.field.band import UPPER_95, band_cases, detection_limit, held_law
 from aotsim.case import load_case
 from aotsim.cli.common import parse_sets
 from aotsim.field.flags import extrapolated, fitted_range, level_at, unidentified
 from aotsim.case.friction import from_parameter_set
-from aotsim.field.psets import competing_fits
+from aotsim.field.psets import competing_fits, undetected_fits
 
 HERE = Path(__file__).parent
 ROOT = HERE.parents[1]
@@ -121,13 +121,101 @@ def test_band_cases_name_each_alternative():
     comp = [{"set": shaker | {"combo": "G105/OBM/shale"}, "delta_bic": 4.0}]
     cases, notes = band_cases(case, wf, extrapolated=ext, v_top=6e-3, competing=comp)
     kinds = [c.kind for c in cases]
-    assert kinds == ["excitation", "extrapolated", "competing", "placement"], kinds
+    assert kinds == ["excitation", "extrapolated", "competing", "tool", "tool", "placement"], kinds
     assert cases[0].overrides == {"oscillator.excitation": "study"}
     assert cases[1].friction.c_v_per_n == 0.0 and "viscous" not in cases[1].friction.model
-    assert cases[3].overrides == {"oscillator.distance_from_bit": 200.0}  # 0 m is no placement
+    # the case's 5e6 N/m spring is assumed: the band runs a soft and the study's stiff one
+    assert [c.overrides for c in cases[3:5]] == [
+        {"oscillator.stiffness": 2e6},
+        {"oscillator.stiffness": 1e8},
+    ]
+    assert cases[5].overrides == {"oscillator.distance_from_bit": 200.0}  # 0 m is no placement
+    known = case.replace({"oscillator.tool_data": "known"})
+    assert "tool" not in [c.kind for c in band_cases(known, wf)[0]]
     held = held_law(from_parameter_set(shaker), 0.0126)
     assert held.model == "coulomb+dahl" and held.mu_c == held.mu_s
     assert held.mu_c == pytest.approx(float(level_at(from_parameter_set(shaker), 0.0126)))
+
+
+def _fit(fid, model, params, logs=({"sha256": "a"}, {"sha256": "b"}), bic=-1000.0):
+    return {
+        "combo": "G105/OBM/shale",
+        "model": model,
+        "target": "force",
+        "params": params,
+        "constants": {"n_ref": 40.0, "v_max": 6e-3},
+        "metrics": {"bic": bic},
+        "provenance": {"fit_id": fid, "created_at": f"2025-01-0{fid}", "logs": list(logs)},
+    }
+
+
+def test_undetected_fits_are_the_chosen_model_plus_one_term():
+    level = {k: v for k, v in _tribometer_set()["params"].items() if k != "c_v"}
+    chosen = _fit(3, "stribeck", level)
+    refit = _fit(2, "stribeck+viscous", _tribometer_set()["params"], bic=-996.0)
+    group = [
+        _fit(1, "stribeck+viscous", _tribometer_set()["params"]),  # an older refit: replaced
+        refit,
+        _fit(4, "stribeck+viscous+dahl", level),  # two terms more: not a refit of this one
+        _fit(5, "stribeck+viscous", level, logs=[{"sha256": "c"}]),  # other data
+        _fit(6, "coulomb", {"mu_c": {"value": 0.2}}),  # fewer terms
+        chosen,
+    ]
+    got = undetected_fits(group, chosen)
+    assert [(g["term"], g["set"]["provenance"]["fit_id"]) for g in got] == [("viscous", 2)]
+    assert undetected_fits(group, _fit(7, "stribeck", level, logs=[])) == []
+
+
+def test_undetected_viscous_runs_at_its_detection_limit():
+    """c_v = 20 ± 0.5 N·s/m not counted: the band runs ĉ_v + 1.645 σ, named as such."""
+    case = load_case(SHORT)
+    level = {k: v for k, v in _tribometer_set()["params"].items() if k != "c_v"}
+    chosen = _fit(3, "stribeck", level)
+    wf = from_parameter_set(chosen)
+    refit = _fit(2, "stribeck+viscous", _tribometer_set()["params"])
+    limit, at_limit = detection_limit(refit, "c_v")
+    assert limit == pytest.approx(20.0 + 1.6448536269514722 * 0.5) and UPPER_95 > 1.64
+    assert refit["params"]["c_v"]["value"] == 20.0  # the refit itself is left as it was
+    cases, notes = band_cases(case, wf, undetected=[{"term": "viscous", "set": refit}])
+    (u,) = [c for c in cases if c.kind == "undetected"]
+    assert u.name.startswith("c_v at the detection limit of the lab logs (<= 20.8 ")
+    assert "up to 6 mm/s" in u.name
+    assert u.friction.c_v_per_n == pytest.approx(
+        from_parameter_set(at_limit).c_v_per_n, rel=1e-12
+    )
+    assert u.friction.c_v_per_n == pytest.approx(
+        from_parameter_set(refit).c_v_per_n * limit / 20.0, rel=1e-12
+    )
+    # no finite stderr: the limit is not defined, and the band says so
+    bare = _fit(2, "stribeck+viscous", {**level, "c_v": {"value": 20.0, "stderr": None}})
+    cases, notes = band_cases(case, wf, undetected=[{"term": "viscous", "set": bare}])
+    assert "undetected" not in [c.kind for c in cases]
+    assert any("detection limit is not defined" in n for n in notes), notes
+
+
+def test_plan_notes_say_what_a_flagged_term_spans_and_how_to_pin_it():
+    from aotsim.field.answer import plan_notes
+
+    level = {k: v for k, v in _tribometer_set()["params"].items() if k != "c_v"}
+    pset = _fit(3, "stribeck", level, logs=[{"sha256": "a", "path": "logs/r1.csv"},
+                                             {"sha256": "b", "path": "logs/r2.csv"}])  # fmt: skip
+    band = {
+        "low_N": 60e3, "high_N": 112e3, "nominal_N": 110e3,
+        "cases": [
+            {"name": "excitation study", "kind": "excitation", "delta_wob_N": 100e3},
+            {"name": "c_v at the detection limit of the lab logs (<= 31 N*s/m ...)",
+             "kind": "undetected", "delta_wob_N": 60e3},
+            {"name": "tool 400 m from the bit", "kind": "placement", "delta_wob_N": 112e3},
+        ],
+    }  # fmt: skip
+    flags = {"extrapolated": [], "unidentified": []}
+    (line,) = plan_notes(pset, flags, band, 0.3)
+    assert line.startswith("c_v: moves ΔWOB by up to 50.0 kN of the band (60.0–112.0 kN; c_v at")
+    assert line.endswith(
+        'aotfit plan logs/r1.csv logs/r2.csv --model stribeck+viscous --field-speed "300 mm/s"'
+    )
+    assert plan_notes(pset, flags, {**band, "cases": band["cases"][::2]}, 0.3) == []
+    assert plan_notes(pset, flags, None, 0.3) == []
 
 
 def test_set_option_parses_like_vary():
@@ -156,11 +244,48 @@ def test_run_reports_flags_and_band_json(tmp_path):
     assert names[0] == "excitation study" and any(n.startswith("without c_v") for n in names)
     assert band["low_N"] <= out["delta_wob_N"] <= band["high_N"]
     assert band["low_N"] < band["high_N"]
+    # two of the cases, run directly: short.toml is on the band's 2 m grid, so a case's
+    # value is its own run's ΔWOB (no grid offset to add)
+    assert band["grid_ds_m"] == 2.0 and band["method"] == "cases on the nominal's grid"
+    by_name = {c["name"]: c["delta_wob_N"] for c in band["cases"]}
+    for name, extra in (
+        ("excitation study", "oscillator.excitation=study"),
+        ("tool 200 m from the bit", "oscillator.distance_from_bit=200m"),
+    ):
+        direct = _cli(
+            "run", SHORT, "--params", f, "--set", "oscillator.frequency=18Hz", "--set", extra,
+            "--no-band", "--json",
+        )  # fmt: skip
+        assert direct.returncode == 0, direct.stderr
+        want = json.loads(direct.stdout)["delta_wob_N"]
+        assert by_name[name] == pytest.approx(want, rel=1e-9, abs=1.0), (name, by_name, want)
+        assert abs(by_name[name] - out["delta_wob_N"]) > 100.0  # a case that moves the answer
     assert [e["param"] for e in out["extrapolated"]] == ["c_v"] and out["unidentified"] == []
     assert any("c_v (viscous) is extrapolated" in n for n in out["notes"])
     assert out["tool_balance"]["ok"] is True
     r2 = _cli("run", SHORT, "--params", f, "--no-band", "--set", "bogus.key=1", "--json")
     assert r2.returncode == 2 and "bogus" in r2.stderr
+
+
+def test_a_band_case_that_cannot_run_is_listed_with_null_and_a_note(monkeypatch):
+    """A spring the case's fixed Δt cannot carry: null value, a note, the band from the rest."""
+    import aotsim.field.band as band_mod
+    from aotsim.cli.common import run_band
+    from aotsim.field.answer import flags_for
+    from aotsim.solver import problem_from_case
+
+    case = load_case(SHORT).replace({"oscillator.tool_mass": 0.0})
+    pb = problem_from_case(case)
+    case = case.replace({"numerics.dt": 0.95 * pb.dt_max})  # stable for the case's spring
+    monkeypatch.setattr(band_mod, "TOOL_SPRINGS", (1e11,))  # needs a far shorter step
+    wf = from_parameter_set(_tribometer_set())
+    flags = flags_for(_tribometer_set(), wf, 0.1)
+    band, notes = run_band(case, wf, 50e3, flags)
+    (tool,) = [c for c in band["cases"] if c["kind"] == "tool"]
+    assert tool["delta_wob_N"] is None, tool
+    assert any("did not run" in n and "oscillator.stiffness" in n for n in notes), notes
+    ran = [c["delta_wob_N"] for c in band["cases"] if c["delta_wob_N"] is not None]
+    assert ran and band["low_N"] == min([50e3, *ran]) and band["high_N"] == max([50e3, *ran])
 
 
 @pytest.mark.slow

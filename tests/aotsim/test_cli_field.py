@@ -218,10 +218,19 @@ def test_wob_and_sweep_from_postgresql_match_sqlite(db, pg_db, tmp_path):
         assert run.exit_code == 0, run.output
         docs.append((json.loads(wob.stdout), json.loads(sweep.stdout), json.loads(run.stdout)))
     (w1, s1, r1), (w2, s2, r2) = docs
-    key = ("combo", "model", "delta_wob_N", "vibration_length_m")
-    assert [{k: r.get(k) for k in key} for r in w1["rows"]] == [
-        {k: r.get(k) for k in key} for r in w2["rows"]
+    key = ("combo", "steel", "fluid", "rock", "model", "delta_wob_N", "indices")
+    key += ("vibration_length_m",)
+    for rows in (w1["rows"], w2["rows"], s1["rows"], s2["rows"]):
+        assert rows, "no rows to compare"
+    for r in w1["rows"] + w2["rows"]:  # a key absent from a row would compare None with None
+        missing = [k for k in key if k not in r]
+        assert not missing, f"wob row without {missing}"
+    assert [{k: r[k] for k in key} for r in w1["rows"]] == [
+        {k: r[k] for k in key} for r in w2["rows"]
     ]
+    assert [r["combo"] for r in w1["rows"]] == ["G105/OBM/shale", "S135/WBM/sandstone"]
+    for r in s1["rows"] + s2["rows"]:
+        assert "combo" in r and "indices" in r, r
     assert [r["delta_wob_N"] for r in s1["rows"]] == [r["delta_wob_N"] for r in s2["rows"]]
     assert r1["delta_wob_N"] == r2["delta_wob_N"]
     from aotfit.db.target import parse_target

@@ -146,7 +146,9 @@ def test_2_energy_constant_without_friction_and_damping():
     e = np.array(e)
     drift = np.max(np.abs(e / e[0] - 1))
     assert r.simulated_time >= 20 * transit * 0.999
-    assert drift < 1e-3, f"energy drift {drift:.3g} over {r.simulated_time / transit:.1f} transits"
+    # documented 7.8e-16 (docs/solver.md): round-off only; 1e-12 leaves four decades of margin
+    # and fails on a leak of 1e-9 of the energy per run (a 0.05 % leak passed the old 1e-3)
+    assert drift < 1e-12, f"energy drift {drift:.3g} over {r.simulated_time / transit:.1f} transits"
 
 
 # ----------------------------------------------------------------------------- 3: hanging string
@@ -165,11 +167,12 @@ def test_3_vertical_hanging_string_matches_closed_form():
     u_exact = q * (L * ch.s - ch.s**2 / 2) / EA
     t_err = np.max(np.abs(r.tension_pre - t_exact)) / np.max(t_exact)
     u_err = np.max(np.abs(pb.steady.u - u_exact)) / np.max(u_exact)
-    assert t_err < 1e-3 and u_err < 1e-3, f"tension err {t_err:.2e}, displacement err {u_err:.2e}"
+    # documented 1.4e-16 / 7e-16: the discrete steady state is the closed form to round-off
+    assert t_err < 1e-12 and u_err < 1e-12, f"tension err {t_err:.2e}, displacement err {u_err:.2e}"
     # and it stays there: the steady state is an equilibrium of the dynamic scheme
     drift = np.max(np.abs(r.u_final - pb.steady.u)) / np.max(u_exact)
     t_avg_err = np.max(np.abs(r.tension_avg - t_exact)) / np.max(t_exact)
-    assert drift < 1e-9 and t_avg_err < 1e-3, f"drift {drift:.2e}, mean tension err {t_avg_err:.2e}"
+    assert drift < 1e-9 and t_avg_err < 1e-9, f"drift {drift:.2e}, mean tension err {t_avg_err:.2e}"
 
 
 # ----------------------------------------------------------------------------- 4: sliding
@@ -188,8 +191,9 @@ def test_4_horizontal_sliding_coulomb_gradient_mu_q():
     grad = np.diff(r.tension_avg) / np.diff(r.s_link)
     inner = grad[2:-2]
     err = np.max(np.abs(inner / (mu * q) - 1))
-    assert err < 1e-3, f"dT/ds in [{inner.min():.4f}, {inner.max():.4f}] vs mu*q = {mu * q}"
-    assert abs(r.hookload_avg - (-10e3 - mu * q * L)) < 1e-3 * mu * q * L, (
+    # documented 4e-11 (docs/solver.md); 1e-8 keeps a margin of 250 and fails on a 1e-6 bias
+    assert err < 1e-8, f"dT/ds in [{inner.min():.4f}, {inner.max():.4f}] vs mu*q = {mu * q}"
+    assert abs(r.hookload_avg - (-10e3 - mu * q * L)) < 1e-8 * mu * q * L, (
         f"hook load {r.hookload_avg:.1f} N vs {-10e3 - mu * q * L:.1f} N"
     )
 
@@ -243,6 +247,8 @@ def test_5_refinement_cuts_error_about_four_times():
                 1,
                 st.rec,
                 st.facc,
+                st.faacc,
+                st.vaacc,
                 st.uacc,
                 st.vmin,
                 st.vmax,
@@ -347,7 +353,7 @@ def _checked_residual(pb, check_shares=None, check_masses=None):
         sc[20:22] = check_masses
     solver._kernel(
         s.U, s.Ub, s.v, s.fs, s.dv, s.g, *consts, sc, ic, 0, pb.n_steps,
-        s.rec, s.facc, s.uacc, s.vmin, s.vmax, s.acc, s.status,
+        s.rec, s.facc, s.faacc, s.vaacc, s.uacc, s.vmin, s.vmax, s.acc, s.status,
     )  # fmt: skip
     return float(s.acc[3])
 
@@ -482,7 +488,14 @@ def test_9_kernel_equals_numpy_twin(name, fast, lead):
             st, _ = solver.simulate(pb, backend)
             outs[mode, backend] = build_result(pb, st, 1.0)
         a, b = outs[mode, "numba"], outs[mode, "numpy"]
-        for key in ("u_final", "v_final", "friction_avg", "v_max", "tension_avg"):
+        for key in (
+            "u_final",
+            "v_final",
+            "friction_avg",
+            "friction_abs_avg",
+            "v_max",
+            "tension_avg",
+        ):
             x, y = getattr(a, key), getattr(b, key)
             rel = np.max(np.abs(x - y)) / max(np.max(np.abs(y)), 1e-30)
             assert rel < 1e-9, f"{name}/{mode}: {key} differs by {rel:.3e} (relative)"
@@ -491,6 +504,8 @@ def test_9_kernel_equals_numpy_twin(name, fast, lead):
             rel = np.max(np.abs(x - y)) / max(np.max(np.abs(y)), 1e-30)
             assert rel < 1e-9, f"{name}/{mode}: signal {key} differs by {rel:.3e}"
         assert abs(a.delta_wob - b.delta_wob) <= 1e-9 * a.friction_pre_total
+        for key in ("net_N", "static_to_dynamic_N"):  # both readings of the index
+            assert abs(a.indices[key] - b.indices[key]) <= 1e-9 * a.friction_pre_total, key
 
 
 # ----------------------------------------------------------------------------- 11: errors
@@ -550,9 +565,20 @@ def test_blow_up_is_reported_with_step_and_node():
         averaging_cycles=2,
     )
     bad = solver.replace(pb, dt=pb.dt_max * 1.5)  # bypass the check on purpose
-    with pytest.raises(SimulationError) as exc:
-        solver.simulate(bad, u0=1e-6 * np.sin(np.arange(ch.n) * 3.0))
-    assert exc.value.step is not None and exc.value.node is not None, str(exc.value)
+    u0 = 1e-6 * np.sin(np.arange(ch.n) * 3.0)
+    found = {}
+    for backend in ("numba", "numpy"):
+        with pytest.raises(SimulationError) as exc:
+            solver.simulate(bad, backend, u0=u0)
+        e = exc.value
+        # a step inside the run, a node of the chain, the time of that step, all in the message
+        assert 0 < e.step < bad.n_steps and 0 <= e.node < ch.n, str(e)
+        assert e.time == pytest.approx(e.step * bad.dt, rel=1e-12)
+        assert f"step {e.step}" in str(e) and f"node {e.node}" in str(e), str(e)
+        found[backend] = (e.step, e.node)
+    # the numpy twin finds the same step and node (the scan runs every check_every steps)
+    assert found["numba"] == found["numpy"], found
+    assert found["numba"][0] % bad.check_every == 0, found
 
 
 def test_window_range_selects_equal_the_conditional_expressions():

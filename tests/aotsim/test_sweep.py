@@ -99,6 +99,15 @@ def test_results_stream_to_csv_and_resume_skips_finished_points(case, tmp_path):
     again = sweep(case, varies, {"run": STRIBECK}, workers=0, out=out, resume=True)
     assert again.skipped == 1
     assert _strip(again.rows) == _strip(first.rows)
+    df = again.to_pandas()  # SI units in the column names, both indices
+    assert list(df["delta_wob [N]"]) == [r["delta_wob_N"] for r in again.rows]
+    assert list(df["net [N]"]) == [r["delta_wob_net_N"] for r in again.rows]
+    assert list(df["oscillator.force_amplitude [N]"]) == [
+        r["oscillator.force_amplitude"] for r in again.rows
+    ]
+    assert "run" in again._repr_html_() and "SweepResult(" in repr(again)
+    line = again.plot().lines[0]  # one swept key: ΔWOB [kN] against it, as --plots draws
+    assert list(line.get_ydata()) == pytest.approx([r["delta_wob_N"] / 1e3 for r in again.rows])
     with open(out, newline="") as fh:
         assert len(list(csv.reader(fh))) == 4
 
@@ -120,6 +129,19 @@ def test_combo_table_lists_missing_combinations(case):
         "vibration_length_m",
     }
     assert row["delta_wob_N"] > 0
+    assert row["combo"] == "G105/OBM/shale" and row["index"] == "net"
+    assert row["indices"]["net_N"] == row["delta_wob_N"]  # the nominal, no samples drawn
+    # in a notebook: a table, a frame with units, a screen-sized repr, the report's figure
+    html = table._repr_html_()
+    assert "G105/OBM/shale" in html and "static→dynamic" in html and "<script" not in html
+    df = table.to_pandas()
+    assert list(df.index) == ["G105/OBM/shale", "S135/WBM/limestone"]
+    assert df.loc["G105/OBM/shale", "delta_wob [N]"] == table.rows[0].delta_wob_N
+    assert df.loc["S135/WBM/limestone", "band_high [N]"] == table.rows[1].band["high_N"]
+    assert repr(table).startswith("WobTable(") and "2 combinations" in repr(table)
+    ax = table.plot()
+    heights = sorted(b.get_height() for b in ax.patches)
+    assert heights == pytest.approx(sorted(r.delta_wob_N / 1e3 for r in table.rows))
 
 
 def test_sampling_respects_bounds_and_covariance():
@@ -189,7 +211,7 @@ def test_delta_wob_interval_shrinks_as_the_fit_noise_falls(case):
 
 
 def test_plot_axes_in_engineering_units():
-    from aotsim.field.sweep import _label, display
+    from aotsim.field.figures import axis_label as _label, display
 
     force = parse_vary("oscillator.force_amplitude=10kN:50kN:5")
     freq = parse_vary("oscillator.frequency=8Hz:24Hz:3")

@@ -4,13 +4,20 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from aotsim import solver
 from aotsim.case.friction import WallFriction
-from aotsim.solver.wob import build_result, delta_wob, vibration_length
+from aotsim.solver.wob import (
+    INDICES,
+    build_result,
+    delta_wob,
+    static_to_dynamic,
+    vibration_length,
+)
 
 EA, RHOA, V_ROP = 4.0e8, 30.0, 0.02
 
@@ -44,6 +51,76 @@ def test_delta_wob_and_vibration_length_rules():
     assert delta_wob(pre, avg) == pytest.approx(5.05)
     # only the node whose friction fell by more than 1 % counts (9.95 is a 0.5 % drop)
     assert vibration_length(pre, avg, np.array([0.5, 1.0, 1.0, 0.5])) == 0.5
+
+
+def test_static_to_dynamic_rule():
+    """Σ over the zone of static friction − mean |friction| − mean |viscous| (by hand)."""
+    pre = np.array([0.0, 10.0, 10.0, 10.0, 10.0])
+    avg = np.array([0.0, 10.0, 9.95, 5.0, 2.0])
+    mag = np.array([0.0, 10.0, 9.95, 7.0, 9.0])
+    static = np.array([0.0, 13.0, 13.0, 13.0, 13.0])
+    visc = np.array([0.0, 5.0, 5.0, 1.0, 0.5])
+    # zone: nodes 3 and 4 (a drop above 1 %): (13 − 7 − 1) + (13 − 9 − 0.5)
+    assert static_to_dynamic(static, pre, avg, mag, visc) == pytest.approx(8.5)
+    assert static_to_dynamic(static, pre, avg, mag) == pytest.approx(10.0)
+    assert static_to_dynamic(static, pre, pre, pre) == 0.0  # no zone, no relief
+
+
+def test_both_readings_of_one_run_and_the_chosen_one():
+    """One run gives both indices; ``index`` picks delta_wob. Against the arrays, by hand."""
+    from dataclasses import replace
+
+    ch = solver.straight_chain(
+        600.0, 2.0, inclination=math.pi / 2, q=300.0, ea=EA, linear_mass=RHOA,
+        tool_distance=100.0, tool_stiffness=5e8,
+    )  # fmt: skip
+    wf = WallFriction(model="stribeck", mu_c=0.2, mu_s=0.28, v_s=1e-3, delta=1.0)
+    dr = solver.Drive(
+        v_rop=V_ROP, wob=20e3, force_amplitude=5e3, frequency=16.0, excitation="study"
+    )
+    pb = solver.make_problem(ch, wf, dr, settle_time=1.0, averaging_cycles=16, contact="study")
+    st, el = solver.simulate(pb)
+    net = build_result(pb, st, el)
+    sd = build_result(replace(pb, index="static_to_dynamic"), st, el)
+    assert net.index == "net" and sd.index == "static_to_dynamic"
+    assert net.indices == sd.indices
+    assert net.delta_wob == net.indices["net_N"] == net.delta_wob_net
+    assert sd.delta_wob == sd.indices["static_to_dynamic_N"]
+    zone = (net.friction_pre > 0) & (net.friction_avg < 0.99 * net.friction_pre)
+    assert zone.sum() > 10  # the tool moves a stretch of the string
+    n_pre = pb.steady.normal_node
+    by_hand = np.sum((0.28 * n_pre - net.friction_abs_avg)[zone])
+    assert sd.delta_wob == pytest.approx(by_hand, rel=1e-12)
+    # mean |f| ≥ |mean f|; μ_s > μ(v) in the zone, so the study's reading is positive (it
+    # can exceed the net relief: it also counts μ_s − μ(ROP) of nodes that never reverse)
+    assert np.all(net.friction_abs_avg >= np.abs(net.friction_avg) - 1e-9 * net.friction_pre)
+    assert sd.delta_wob > 0 and net.delta_wob > 0
+    with pytest.raises(ValueError, match="index must be one of"):
+        build_result(replace(pb, index="gross"), st, el)
+    assert INDICES == ("net", "static_to_dynamic")
+
+
+def test_index_choices_of_the_cli_are_the_case_keys():
+    from aotsim.case.settings import WOB_INDICES
+    from aotsim.cli.common import INDEX_CHOICES
+
+    assert INDEX_CHOICES == WOB_INDICES == INDICES
+
+
+def test_wob_index_in_the_case_and_its_error(tmp_path):
+    from aotsim.case import load_case
+    from aotsim.errors import CaseError
+
+    short = Path(__file__).with_name("data") / "short.toml"
+    c = load_case(short)
+    assert c.wob_index == "net" and c.to_dict()["wob"] == {"index": "net"}
+    c2 = c.replace({"wob.index": "static_to_dynamic"})
+    assert c2.wob_index == "static_to_dynamic"
+    assert solver.problem_from_case(c2).index == "static_to_dynamic"
+    bad = tmp_path / "bad.toml"
+    bad.write_text(short.read_text() + '\n[wob]\nindex = "gross"\n')
+    with pytest.raises(CaseError, match=r"wob\.index.*net, static_to_dynamic"):
+        load_case(bad)
 
 
 def test_7_coulomb_delta_wob_needs_velocity_reversal():
@@ -97,13 +174,26 @@ def test_simresult_outputs(tmp_path):
         "params_source",
     }
     assert keys <= set(d), keys - set(d)
-    json.dumps(r.to_dict(arrays=True))
+    back = json.loads(json.dumps(r.to_dict(arrays=True)))  # strict JSON, and round-trips
+    assert back["delta_wob_N"] == r.delta_wob and back["nodes"] == r.nodes
+    assert back["indices"] == r.indices and back["index"] == "net"
+    assert np.array_equal(back["friction_avg"], r.friction_avg)
+    assert np.array_equal(back["signals"]["wob"], r.signals["wob"])
+    assert len(back["t"]) == len(r.t) and back["window_s"] == list(r.window)
     df = r.to_pandas()
     assert {"hook_load", "wob", "bit_velocity", "excitation"} <= set(df.columns)
     assert len(df) == len(r.t) and np.all(np.diff(df.index.values) > 0)
-    paths = r.plot(tmp_path)
+    paths = r.save_plots(tmp_path)
     assert [p.name for p in paths] == ["profiles.png", "velocity_envelope.png", "histories.png"]
     assert all(p.stat().st_size > 1000 for p in paths)
+    # in a notebook: one panel on an Axes, the data it shows are the result's
+    ax = r.plot(kind="friction")
+    assert np.allclose(ax.lines[1].get_ydata(), r.friction_avg / r.node_length)
+    assert np.allclose(r.plot(kind="wob").lines[0].get_ydata(), r.signals["wob"] / 1e3)
+    with pytest.raises(ValueError, match="kind must be one of"):
+        r.plot(kind="nope")
+    assert "ΔWOB" in r._repr_html_() and "<script" not in r._repr_html_()
+    assert repr(r).startswith("SimResult(ΔWOB ") and len(repr(r)) < 200
     with pytest.raises(Exception):
         r.delta_wob = 0.0  # frozen
 
