@@ -53,7 +53,7 @@ import numpy as np
 
 from aotfit.errors import FitInputError
 from aotfit.logs import Log
-from aotfit.models import Series
+from aotfit.models import Series, velocity_resolution
 
 
 @dataclass(frozen=True, eq=False)
@@ -233,6 +233,18 @@ def _stage_means(log: Log, target: str) -> dict[str, np.ndarray]:
     return {k: np.asarray(v) for k, v in out.items()}
 
 
+def joint_velocity_resolution(segments) -> float:
+    """v_eps of a joint fit [m/s]: the finest of the logs' own velocity resolutions.
+
+    :func:`aotfit.models.velocity_resolution` of all samples at once would be at least
+    1e-4 of the fastest log's top speed: a log at 300 mm/s fitted with logs from
+    0.1 mm/s would blur the sign of their slowest stage by 4 % (0.03 mm/s against
+    0.1 mm/s), more than their noise. Each log resolves its own velocity; the
+    smoothing of the sign must not be coarser than the finest of them.
+    """
+    return min(velocity_resolution(np.asarray(v, dtype=float)) for _, v, _ in segments)
+
+
 def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitData:
     """Arrays for a (joint) fit of ``logs``.
 
@@ -290,7 +302,7 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
         blk.append(np.full(n_i, i, dtype=np.int64) if whole_log_blocks else inner[-1])
     w = np.concatenate(ws)
     w = w / np.mean(w)
-    series = Series.from_segments(segs, steady=steady)
+    series = Series.from_segments(segs, steady=steady, v_eps=joint_velocity_resolution(segs))
     y = np.concatenate(ys).astype(float)
     if not steady:
         series = series.with_start_forces(y)

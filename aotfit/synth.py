@@ -56,6 +56,17 @@ def _noisy(rng, clean, noise):
     return clean + rng.normal(0.0, scale, size=clean.shape) if noise > 0 else clean.copy()
 
 
+def stage_velocity(speed: float, tau: np.ndarray, stroke: float, reversal: float) -> np.ndarray:
+    """Velocity [m/s] of one reciprocating stage at plateau ``speed`` [m/s].
+
+    v(τ) = V·g(sin ωτ), g(s) = s·√(1+ε²)/√(s²+ε²), ω = π·V/stroke (module docstring);
+    ``tau`` [s] is the time since the stage started, ``stroke`` [m], ``reversal`` = ε.
+    :mod:`aotfit.plan` builds the stages of a proposed test with it.
+    """
+    s = np.sin(np.pi * speed / stroke * np.asarray(tau, dtype=float))
+    return speed * s * np.sqrt(1 + reversal**2) / np.sqrt(s**2 + reversal**2)
+
+
 def tribometer(
     model: str,
     params: Mapping[str, float],
@@ -63,7 +74,7 @@ def tribometer(
     velocities_mm_s: Sequence[float] = DEFAULT_STAGES_MM_S,
     stage_duration: float = 180.0,
     rate: float = 20.0,
-    stroke: float = 5e-3,
+    stroke: float | Sequence[float] = 5e-3,
     normal_load: float | Sequence[float] = 40.0,
     reversal: float = 0.1,
     noise: float = 0.005,
@@ -73,6 +84,7 @@ def tribometer(
     include_position: bool = True,
     n_ref: float | None = None,
     start: str = "sliding",
+    v_eps: float | None = None,
 ) -> Log:
     """A velocity-stepped reciprocating tribometer log.
 
@@ -81,30 +93,33 @@ def tribometer(
     model, params : spec string and parameter values (SI) of the truth.
     velocities_mm_s : stage sliding speeds [mm/s].
     stage_duration : seconds per stage. rate : sampling rate [Hz].
-    stroke : stroke length [m]. normal_load : [N]; a sequence gives one load per stage.
+    stroke : stroke length [m]; a sequence gives one per stage.
+    normal_load : [N]; a sequence gives one load per stage.
     reversal : ε of the reversal smoothing (fraction of a stroke spent reversing ≈ ε/π).
     noise, normal_noise : relative noise of the friction and normal force channels.
     n_ref : reference load of a ``load_exponent`` truth [N] (default: the log's median
         load). Give the same value to every log of a load series, so that the series
         follows one law; a fit then uses the median over all its logs.
+    v_eps : velocity resolution [m/s] that smooths the truth's sign (default: the log's
+        own, :func:`aotfit.models.velocity_resolution`). A log whose fast stages make
+        its own resolution coarse (1e-4 of its top speed at least) gets a blurred truth
+        at its slow stages; give the resolution of the logs it will be fitted with.
     """
     rng = np.random.default_rng(seed)
     n_stage = int(round(stage_duration * rate))
     loads = np.broadcast_to(np.asarray(normal_load, dtype=float), (len(velocities_mm_s),))
+    strokes = np.broadcast_to(np.asarray(stroke, dtype=float), (len(velocities_mm_s),))
     ts, vs, ns, st = [], [], [], []
     for i, vmm in enumerate(velocities_mm_s):
-        V = vmm * 1e-3
         tau = np.arange(n_stage) / rate
-        omega = np.pi * V / stroke
-        s = np.sin(omega * tau)
-        vs.append(V * s * np.sqrt(1 + reversal**2) / np.sqrt(s**2 + reversal**2))
+        vs.append(stage_velocity(vmm * 1e-3, tau, float(strokes[i]), reversal))
         ts.append(tau + i * stage_duration)
         ns.append(np.full(n_stage, loads[i]))
         st.append(np.full(n_stage, i + 1.0))
     t = np.concatenate(ts)
     v = np.concatenate(vs)
     normal = np.concatenate(ns)
-    force = _truth(model, params, t, v, normal, n_ref=n_ref, start=start)
+    force = _truth(model, params, t, v, normal, n_ref=n_ref, start=start, v_eps=v_eps)
     columns = {
         "time": t,
         "velocity": v,
