@@ -307,12 +307,18 @@ def db_migrate(db_path, as_json):
 
 
 def _add_optional_commands() -> None:
-    """Commands from sibling modules (compare, diagnose, explain), when present."""
+    """Commands from sibling modules (compare, diagnose, explain, plan), when present."""
     try:
         from aotfit.cli_diagnose import COMMANDS
     except ImportError:
         return
     for cmd in COMMANDS:
+        main.add_command(cmd)
+    try:
+        from aotfit.cli_plan import COMMANDS as PLAN_COMMANDS
+    except ImportError:
+        return
+    for cmd in PLAN_COMMANDS:
         main.add_command(cmd)
 
 
