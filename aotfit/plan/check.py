@@ -30,6 +30,7 @@ from aotfit import synth
 from aotfit.identify import fit
 from aotfit.plan.result import Design, Plan
 
+
 @dataclass(frozen=True)
 class Trial:
     """One simulated test: truth, fitted value and errors of one parameter."""

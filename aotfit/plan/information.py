@@ -94,8 +94,7 @@ def steps(x: np.ndarray, lower: np.ndarray, upper: np.ndarray, span: np.ndarray)
 
 
 def jacobian(
-    model: Model, x: np.ndarray, series: Series, h: np.ndarray, lower: np.ndarray,
-    upper: np.ndarray
+    model: Model, x: np.ndarray, series: Series, h: np.ndarray, lower: np.ndarray, upper: np.ndarray
 ) -> np.ndarray:
     """∂F/∂θ [unit of F per unit of θ], n × k, by central differences inside the bounds."""
     cols = []
@@ -126,8 +125,12 @@ def current_information(J: np.ndarray, r: np.ndarray, w: np.ndarray, k: int, lag
 
 
 def within_noise(
-    J: np.ndarray, g: np.ndarray, r: np.ndarray, w: np.ndarray, groups: np.ndarray,
-    starts: np.ndarray
+    J: np.ndarray,
+    g: np.ndarray,
+    r: np.ndarray,
+    w: np.ndarray,
+    groups: np.ndarray,
+    starts: np.ndarray,
 ) -> tuple[float, float, float]:
     """σ_w, ρ_w and the logs' level scatter: one free level per log projected out (docstring).
 

@@ -65,28 +65,36 @@ def _blocks(model, x, rig: Rig, speeds, lengths, lower, upper, h, level_mask, re
     return out
 
 
-def level_bias(cand, choice: Choice, blocks, info_now, noise_var, scatter, x, j) -> float:
+def level_bias(cand, choice: Choice, blocks, gram_now, scatter, x, j) -> float:
     """Relative bias of θ_j from a new-specimen level shift of one ``scatter`` when the fit
     does *not* give the new log its own level (a model without ``replicate``).
 
-    Linear least squares: a shift s·g the model lacks moves θ̂ by
-    (I_now + A/σ²)⁻¹ · b·s/σ² (A, b the design's summed blocks, σ² = σ_w²·f_w).
+    Linear least squares with the fit's own weights (every sample alike): a shift s·g
+    the model lacks moves θ̂ by (J_oldᵀW²J_old + A)⁻¹ · b·s, with ``gram_now`` =
+    J_oldᵀW²J_old and A, b the design's summed stage blocks.
     """
     i_speed = [cand.speeds.index(v) for v in choice.speeds]
     i_len = cand.lengths.index(choice.stage_s)
     A = sum(blocks[(i, i_len)].A for i in i_speed)
     b = sum(blocks[(i, i_len)].b for i in i_speed)
-    info = info_now + A / noise_var
     scale = np.where(x != 0, np.abs(x), 1.0)
-    M = info * scale[:, None] * scale[None, :]
+    M = (gram_now + A) * scale[:, None] * scale[None, :]
     try:
-        shift = np.linalg.solve(M, scale * b * scatter / noise_var) * scale
+        shift = np.linalg.solve(M, scale * b * scatter) * scale
     except np.linalg.LinAlgError:
         return float("inf")
     return float(abs(shift[j]) / abs(x[j]))
 
 
-def _design(choice: Choice, x_j: float, field_speed: float, rig: Rig, bias: float) -> Design:
+def _design(
+    choice: Choice,
+    x_j: float,
+    field_speed: float,
+    rig: Rig,
+    bias: float,
+    target: float,
+    spec: str,
+) -> Design:
     notes = []
     long = [v for v in choice.speeds if rig.stroke_at(v) > rig.stroke * (1 + 1e-9)]
     if long:
@@ -101,6 +109,12 @@ def _design(choice: Choice, x_j: float, field_speed: float, rig: Rig, bias: floa
         notes.append(
             f"the test stops at {1e3 * top:g} mm/s: the field speed {1e3 * field_speed:g} mm/s "
             "is still an extrapolation of the fitted law"
+        )
+    if bias > choice.rel_expected and bias > 0.5 * target:
+        notes.append(
+            f"fit the new log with these logs and the replicate term ({spec}+replicate): "
+            f"sharing one level, the new specimen's level scatter alone moves it by {bias:.2g} "
+            f"relative, against the target {target:g}"
         )
     return Design(
         speeds=choice.speeds,
@@ -195,7 +209,8 @@ def plan(
     lengths = stage_lengths(rig, max_stage_s)
     if not lengths:
         raise FitInputError(
-            f"max stage length {max_stage_s:g} s is shorter than the logs' stages ({rig.stage_s:g} s)"
+            f"max stage length {max_stage_s:g} s is shorter than the logs' stages "
+            f"({rig.stage_s:g} s)"
         )
     blocks = _blocks(m, x, rig, speeds, lengths, space.lower, space.upper, h, level_mask, rep_mask)
     scale = np.where(x != 0, np.abs(x), np.where(span > 0, span, 1.0))
@@ -245,10 +260,9 @@ def plan(
                     f"the best reaches {choice.best_rel:.3g}"
                 )
             else:
-                bias = level_bias(
-                    cand, choice, blocks, info_now, noise_var, noise.level_scatter, x, i
-                )
-                plan_i = _design(choice, x[i], field_speed, rig, bias)
+                gram_now = info_now * (sigma**2 * (1 + lag1) / (1 - lag1))
+                bias = level_bias(cand, choice, blocks, gram_now, noise.level_scatter, x, i)
+                plan_i = _design(choice, x[i], field_speed, rig, bias, target, m.spec)
         out.append(
             ParamPlan(
                 name=name,
@@ -266,7 +280,9 @@ def plan(
         )
     notes = []
     if not level_mask.any():
-        notes.append(f"{m.level.name} has no level coefficient: the new log's level is not a nuisance")
+        notes.append(
+            f"{m.level.name} has no level coefficient: the new log's level is not a nuisance"
+        )
     return Plan(
         model=m.spec,
         field_speed=field_speed,
@@ -301,4 +317,3 @@ def plan(
 def rel_stderr_of(info: np.ndarray, x: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """σ_θ/|θ| of one information matrix (a thin wrapper for tests and scripts)."""
     return fi.relative_stderr(info[None], x, scale)[0]
-

@@ -118,7 +118,10 @@ class Plan:
             "field_speed_mm_s": 1e3 * self.field_speed,
             "target": self.target,
             "max_speed_mm_s": 1e3 * self.max_speed,
-            "fitted_range_mm_s": [None if lo is None else 1e3 * lo, None if hi is None else 1e3 * hi],
+            "fitted_range_mm_s": [
+                None if lo is None else 1e3 * lo,
+                None if hi is None else 1e3 * hi,
+            ],
             "noise": dict(self.noise),
             "rig": dict(self.rig),
             "search": dict(self.search),
@@ -139,9 +142,16 @@ class Plan:
                     "unit": p.unit,
                     "rel_stderr_now": p.rel_stderr_now,
                     "flag": ", ".join(
-                        w for w, on in (("unidentified", p.unidentified), ("extrapolated", p.extrapolated)) if on
+                        w
+                        for w, on in (
+                            ("unidentified", p.unidentified),
+                            ("extrapolated", p.extrapolated),
+                        )
+                        if on
                     ),
-                    "speeds [mm/s]": None if d is None else " ".join(f"{1e3 * v:g}" for v in d.speeds),
+                    "speeds [mm/s]": None
+                    if d is None
+                    else " ".join(f"{1e3 * v:g}" for v in d.speeds),
                     "stage [s]": None if d is None else d.stage_s,
                     "test [s]": None if d is None else d.test_s,
                     "rel_stderr_expected": None if d is None else d.rel_stderr_expected,
@@ -156,7 +166,13 @@ class Plan:
         return pd.DataFrame(self.rows())
 
     def _repr_html_(self) -> str:
-        return self.to_pandas().to_html(index=False, na_rep="none", float_format=lambda v: f"{v:.3g}")
+        return self.to_pandas().to_html(
+            index=False, na_rep="none", float_format=lambda v: f"{v:.3g}"
+        )
+
+
+def _mm(v: float | None) -> float | None:
+    return None if v is None else 1e3 * v
 
 
 def _fmt(x: float | None, spec: str = ".3g") -> str:
@@ -169,18 +185,32 @@ def format_plan(plan: Plan) -> str:
     lines = [
         f"model {plan.model}; field speed {1e3 * plan.field_speed:g} mm/s; target relative "
         f"stderr {plan.target:g}; rig top speed {1e3 * plan.max_speed:g} mm/s",
-        f"fitted speeds {_fmt(None if lo is None else 1e3 * lo)}–{_fmt(None if hi is None else 1e3 * hi)} mm/s; "
+        f"fitted speeds {_fmt(_mm(lo))}–{_fmt(_mm(hi))} mm/s; "
         f"noise σ = {plan.noise['sigma']:.3g} (lag-1 ρ = {plan.noise['lag1']:.2f}, "
         f"n_eff = {plan.noise['n_eff']:.0f} of {plan.noise['n']}); new test: σ_w = "
         f"{plan.noise['sigma_within']:.3g}, ρ_w = {plan.noise['lag1_within']:.2f}",
     ]
     if not plan.params:
-        lines.append(f"no parameter is unidentified or extrapolated at {1e3 * plan.field_speed:g} mm/s")
+        lines.append(
+            f"no parameter is unidentified or extrapolated at {1e3 * plan.field_speed:g} mm/s"
+        )
         return "\n".join(lines + [f"note: {n}" for n in plan.notes])
-    header = ("param", "value", "rel se now", "flag", "new test: speeds [mm/s]", "stage [s]", "rel se expected")
+    header = (
+        "param",
+        "value",
+        "rel se now",
+        "flag",
+        "new test: speeds [mm/s]",
+        "stage [s]",
+        "rel se expected",
+    )
     rows = []
     for p in plan.params:
-        flag = "+".join(w for w, on in (("unidentified", p.unidentified), ("extrapolated", p.extrapolated)) if on)
+        flag = "+".join(
+            w
+            for w, on in (("unidentified", p.unidentified), ("extrapolated", p.extrapolated))
+            if on
+        )
         d = p.plan
         rows.append(
             (
@@ -188,7 +218,9 @@ def format_plan(plan: Plan) -> str:
                 f"{p.value:.4g} {p.unit}",
                 _fmt(p.rel_stderr_now),
                 flag,
-                "none: " + (p.reason or "") if d is None else " ".join(f"{1e3 * v:g}" for v in d.speeds),
+                "none: " + (p.reason or "")
+                if d is None
+                else " ".join(f"{1e3 * v:g}" for v in d.speeds),
                 "-" if d is None else f"{d.stage_s:g}",
                 "-" if d is None else _fmt(d.rel_stderr_expected),
             )
@@ -200,8 +232,21 @@ def format_plan(plan: Plan) -> str:
     for p in plan.params:
         for w in p.why:
             lines.append(f"{p.name}: {w}")
-        if p.plan is not None:
-            for n in p.plan.notes:
+        d = p.plan
+        if d is not None:
+            strokes = ", ".join(f"{1e3 * s:.3g}" for s in d.strokes)
+            lines.append(
+                f"{p.name}: new test {len(d.speeds)} × {d.stage_s:g} s = {d.test_s:g} s, strokes "
+                f"{strokes} mm; expected stderr {d.stderr_expected:.3g} {p.unit} when the new log "
+                "is fitted with these logs and its own level (model + replicate)"
+            )
+            if d.rel_bias_unfitted_level is not None:
+                lines.append(
+                    f"{p.name}: fitted sharing the level, a new specimen "
+                    f"{100 * plan.noise['level_scatter']:.2g} % off in level (the logs' scatter) "
+                    f"moves it by {d.rel_bias_unfitted_level:.2g} relative"
+                )
+            for n in d.notes:
                 lines.append(f"{p.name}: {n}")
     lines += [f"note: {n}" for n in plan.notes]
     return "\n".join(lines)

@@ -58,7 +58,7 @@ def evaluate(
     ``blocks[(i, j)]`` are the blocks of a stage at ``speeds[i]`` lasting ``lengths[j]``
     per unit noise; ``noise_var`` is σ_w²·f_w of the new test.
     """
-    G, L, k = len(speeds), len(lengths), len(x)
+    G, L = len(speeds), len(lengths)
     sets = [c for n in range(1, max_stages + 1) for c in itertools.combinations(range(G), n)]
     A = np.array([[blocks[(i, j)].A for j in range(L)] for i in range(G)])  # G×L×k×k
     b = np.array([[blocks[(i, j)].b for j in range(L)] for i in range(G)])  # G×L×k
