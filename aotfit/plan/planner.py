@@ -296,7 +296,8 @@ def plan(
             "stage_s": list(lengths),
             "max_stages": int(max_stages),
             "designs": cand.n_designs,
-            "fitted_with": "the logs and the new log together, shared parameters",
+            "fitted_with": "these logs and the new log together, shared parameters, the new "
+            "log's friction level its own (the model + replicate)",
         },
         fitted_range=(v_min, v_max),
         fit={

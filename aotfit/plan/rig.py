@@ -63,7 +63,7 @@ class Rig:
 
     def to_dict(self) -> dict[str, float]:
         return {
-            "rate_hz": self.rate,
+            "rate_hz": float(f"{self.rate:.6g}"),
             "stroke_mm": 1e3 * self.stroke,
             "stage_s": self.stage_s,
             "normal_load_N": self.normal,
@@ -152,8 +152,8 @@ def rig_of(data: FitData) -> Rig:
 
 def speed_grid(v_low: float, max_speed: float) -> tuple[float, ...]:
     """Stage speeds a plan may choose [m/s]: the 1-2-5 series from the decade of ``v_low``
-    up to ``max_speed``, and ``max_speed`` itself."""
-    lo = 10.0 ** np.floor(np.log10(max(v_low, 1e-9)))
+    (the slowest speed the logs saw, to within 5 %) up to ``max_speed``, and ``max_speed``."""
+    lo = 10.0 ** np.floor(np.log10(max(v_low, 1e-9)) + 0.02)  # 5 % below a decade: that decade
     out = []
     decade = lo
     while decade <= max_speed * (1 + 1e-12):

@@ -8,10 +8,13 @@ n ≤ ``max_stages`` is evaluated (Σ_n C(G, n) speed sets × the lengths; 12 sp
 the cheapest design whose expected relative standard error of θ_j is at most the
 target; among designs of equal cost, the one with the smallest expected error.
 
-A design must also *reach* a speed when the parameter is extrapolated at the
+A design must also *measure* the parameter at speed when it is extrapolated at the
 field speed: its fastest stage is then the fastest the rig may run up to the field
-speed, min(V_field, max_speed), so that the term is measured where the field uses
-it (or as near as the rig allows).
+speed, min(V_field, max_speed), and the new log must pin the parameter to the target
+on its own, the other parameters known: 1/√(I_new)_jj ≤ target·|θ_j| (``rel_own``).
+A term already identified at low speed is thus measured again where the field uses
+it (or as near as the rig allows), not merely inferred from the low-speed logs; one
+stage cannot do it, since the new log's own level takes up what one speed shows.
 
 The expected covariance of a design is (I_now + I_new)⁻¹, with I_new the Schur
 complement of the summed stage blocks (:mod:`aotfit.plan.information`); the blocks
@@ -37,6 +40,7 @@ class Candidates:
     sets: list[tuple[int, ...]]  # speed indices of each speed set
     rel: np.ndarray  # (n_sets, n_lengths, k) expected relative standard errors
     cost: np.ndarray  # (n_sets, n_lengths) test time [s]
+    rel_own: np.ndarray | None = None  # (n_sets, n_lengths, k) the new log's own (docstring)
 
     @property
     def n_designs(self) -> int:
@@ -69,11 +73,16 @@ def evaluate(
     A_sum = np.einsum("sg,glij->slij", onehot, A)
     b_sum = np.einsum("sg,gli->sli", onehot, b)
     c_sum = onehot @ c
-    info = info_now + marginal_new(A_sum, b_sum, c_sum) / noise_var
-    rel = relative_stderr(info, x, scale)
+    new = marginal_new(A_sum, b_sum, c_sum) / noise_var
+    rel = relative_stderr(info_now + new, x, scale)
+    own = np.diagonal(new, axis1=-2, axis2=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel_own = np.where(own > 0, 1.0 / np.sqrt(np.where(own > 0, own, 1.0)), np.inf)
+        rel_own = rel_own / np.where(x != 0, np.abs(x), np.nan)
+    rel_own = np.where(np.isfinite(rel_own), rel_own, np.inf)
     n_stages = onehot.sum(axis=1)
     cost = n_stages[:, None] * np.asarray(lengths)[None, :]
-    return Candidates(tuple(speeds), tuple(lengths), sets, rel, cost)
+    return Candidates(tuple(speeds), tuple(lengths), sets, rel, cost, rel_own)
 
 
 @dataclass(frozen=True)
@@ -89,13 +98,15 @@ class Choice:
 
 def choose(cand: Candidates, j: int, target: float, must_reach: float | None) -> Choice:
     """The cheapest design that brings parameter ``j`` to ``target`` (module docstring)."""
-    allowed = np.ones(len(cand.sets), dtype=bool)
+    allowed = np.ones(cand.cost.shape, dtype=bool)
     if must_reach is not None:
         top = np.array([cand.speeds[s[-1]] for s in cand.sets])
-        allowed = top >= must_reach * (1 - 1e-9)
+        allowed &= (top >= must_reach * (1 - 1e-9))[:, None]
+        if cand.rel_own is not None:
+            allowed &= cand.rel_own[:, :, j] <= target
     rel = cand.rel[:, :, j]
-    rel_ok = np.where(allowed[:, None], rel, np.inf)
-    n_allowed = int(np.count_nonzero(allowed)) * len(cand.lengths)
+    rel_ok = np.where(allowed, rel, np.inf)
+    n_allowed = int(np.count_nonzero(allowed))
     best = float(np.min(rel_ok)) if rel_ok.size else float("inf")
     meets = rel_ok <= target
     if not np.any(meets):

@@ -41,8 +41,15 @@ def bundled():
 
 # --------------------------------------------------------------------------- building blocks
 def test_stage_velocity_is_the_synthetic_tribometers():
-    log = synth.tribometer("coulomb", {"mu_c": 0.2}, velocities_mm_s=(1.0, 4.0), stage_duration=5.0,
-                           rate=50.0, stroke=(2e-3, 6e-3), noise=0.0)
+    log = synth.tribometer(
+        "coulomb",
+        {"mu_c": 0.2},
+        velocities_mm_s=(1.0, 4.0),
+        stage_duration=5.0,
+        rate=50.0,
+        stroke=(2e-3, 6e-3),
+        noise=0.0,
+    )
     for i, (vmm, stroke) in enumerate(((1.0, 2e-3), (4.0, 6e-3))):
         tau = np.arange(250) / 50.0
         got = log.v[log.stage == i + 1]
@@ -227,7 +234,22 @@ def test_a_plan_near_its_target_holds_as_predicted(bundled):
     logs, result, _ = bundled
     pl = plan(MODEL, logs, FIELD, result=result, max_speed=0.01, target=0.05)
     d = pl.params[0].plan
-    trials = simulate(pl, logs, ps.bundled_truth(), "c_v", seeds=range(4), model=MODEL + "+replicate")
+    trials = simulate(
+        pl, logs, ps.bundled_truth(), "c_v", seeds=range(4), model=MODEL + "+replicate"
+    )
     z = np.array([t.rel_error for t in trials]) / d.rel_stderr_expected
     assert np.sqrt(np.mean(z**2)) < 2.0, z
     assert all(0.5 < t.rel_stderr_fit / d.rel_stderr_expected < 2 for t in trials)
+
+
+def test_an_identified_but_extrapolated_term_is_measured_at_speed():
+    """WBM c_v is identified at low speed (rel se 0.10) but half the friction at 300 mm/s:
+    the plan still asks for a test that measures it there, which one stage cannot do."""
+    logs = read_logs(
+        sorted(str(p) for p in (ROOT / "datasets/logs/tribometer").glob("G105_WBM_shale_r*.csv"))
+    )
+    pl = plan(MODEL, logs, FIELD)
+    (cv,) = pl.params
+    assert cv.extrapolated and not cv.unidentified
+    assert len(cv.plan.speeds) >= 2 and max(cv.plan.speeds) == pytest.approx(FIELD)
+    assert cv.plan.rel_stderr_expected < cv.rel_stderr_now / 10
