@@ -42,7 +42,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aotfit.data import FitData
 from aotfit.identify.refine import lag1_autocorrelation
 from aotfit.models import Model, Series
 
@@ -159,10 +158,6 @@ class StageBlocks:
     c: float
 
 
-def stage_blocks(J: np.ndarray, g: np.ndarray) -> StageBlocks:
-    return StageBlocks(J.T @ J, J.T @ g, float(g @ g))
-
-
 def stage_mean_blocks(J: np.ndarray, g: np.ndarray, direction: np.ndarray) -> StageBlocks:
     """Blocks of a stage's steady *means*, one per sliding direction d with n_d samples:
     A = Σ_d n_d·J̄_dᵀJ̄_d (J̄_d the mean Jacobian row), b and c alike.
@@ -223,8 +218,3 @@ def stderr_from(info: np.ndarray, scale: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(M)) or np.linalg.cond(M) >= 1e14:
         return np.full(len(scale), np.inf)
     return np.sqrt(np.clip(np.diag(np.linalg.inv(M)), 0.0, None)) * scale
-
-
-def fit_arrays(data: FitData):
-    """Residual weights, replicate groups and segment starts of prepared data."""
-    return data.w, data.series.group, data.series.starts

@@ -313,8 +313,3 @@ def plan(
         elapsed_s=time.perf_counter() - t0,
         notes=tuple(notes),
     )
-
-
-def rel_stderr_of(info: np.ndarray, x: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """σ_θ/|θ| of one information matrix (a thin wrapper for tests and scripts)."""
-    return fi.relative_stderr(info[None], x, scale)[0]
