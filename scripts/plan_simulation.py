@@ -96,8 +96,13 @@ def trial_rows(pl, logs, truth, seeds):
 
 def run(seeds: int, truths: int, max_speed: float | None, target: float) -> dict:
     t0 = time.perf_counter()
-    out = {"model": MODEL, "field_speed_mm_s": 1e3 * FIELD_SPEED, "target": target,
-           "max_speed_mm_s": None if max_speed is None else 1e3 * max_speed, "studies": []}
+    out = {
+        "model": MODEL,
+        "field_speed_mm_s": 1e3 * FIELD_SPEED,
+        "target": target,
+        "max_speed_mm_s": None if max_speed is None else 1e3 * max_speed,
+        "studies": [],
+    }
     logs = bundled_logs()
     truth = bundled_truth()
     pl = plan(MODEL, logs, FIELD_SPEED, target=target, max_speed=max_speed)
@@ -165,16 +170,20 @@ def main() -> None:
         design = "none" if p is None else f"{p['speeds_mm_s']} mm/s × {p['stage_s']:g} s"
         exp = "-" if p is None else f"{p['rel_stderr_expected']:.3g}"
         now = s["rel_stderr_now"]
-        print(f"{s['study']}: now {'-' if now is None else f'{now:.3g}'}, plan {design}, "
-              f"expected {exp}")
+        print(
+            f"{s['study']}: now {'-' if now is None else f'{now:.3g}'}, plan {design}, "
+            f"expected {exp}"
+        )
         for model in (MODEL, MODEL + "+replicate"):
             tr = [t for t in s["trials"] if t["model"] == model]
             if not tr:
                 continue
             errs = [t["rel_error"] for t in tr]
             fits = [t["rel_stderr_fit"] for t in tr if t["rel_stderr_fit"] is not None]
-            print(f"  {model}: |err| median {np.median(errs):.3g} max {np.max(errs):.3g}; "
-                  f"fit's rel se median {np.median(fits):.3g}")
+            print(
+                f"  {model}: |err| median {np.median(errs):.3g} max {np.max(errs):.3g}; "
+                f"fit's rel se median {np.median(fits):.3g}"
+            )
     for model, sm in res["summary"].items():
         print(
             f"{model}: {sm['within_target']} of {sm['trials']} within the target "

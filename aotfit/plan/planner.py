@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Mapping
+from dataclasses import dataclass
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -128,6 +129,95 @@ def _design(
     )
 
 
+@dataclass(frozen=True)
+class _Context:
+    """What every parameter's plan is made from (one fit, one rig, one design table)."""
+
+    model: Any
+    x: np.ndarray
+    space: SearchSpace
+    cand: Any
+    blocks: dict
+    info_now: np.ndarray
+    noise: fi.Noise
+    rig: Rig
+    field_speed: float
+    max_speed: float
+
+
+def _why(ctx: _Context, i: int, pv, shares, v_max, target) -> tuple[list[str], bool]:
+    """Why parameter ``i`` is flagged (empty: it is not) and whether it is unidentified."""
+    x, space = ctx.x, ctx.space
+    se = pv.stderr
+    rel = se / abs(x[i]) if se is not None and x[i] != 0 else None
+    why = []
+    if rel is None or not math.isfinite(rel):
+        why.append("no finite relative standard error" + (" (value 0)" if x[i] == 0 else ""))
+    elif rel > target:
+        why.append(f"relative standard error {rel:.3g} is above the target {target:g}")
+    bound = at_bound(space, x, i)
+    if bound:
+        b = space.lower[i] if bound == "lower" else space.upper[i]
+        why.append(f"at its {bound} bound {b:g} {pv.unit}".rstrip())
+    unidentified = bool(why)
+    name = ctx.model.names[i]
+    if name in shares:
+        why.append(
+            f"extrapolated: its term is {100 * abs(shares[name]):.3g} % of the friction at "
+            f"{1e3 * ctx.field_speed:g} mm/s, the logs stop at {1e3 * v_max:.3g} mm/s"
+        )
+    return why, unidentified
+
+
+def _param_plan(ctx: _Context, i, pv, shares, v_max, target, max_stages, max_stage_s):
+    """The :class:`ParamPlan` of parameter ``i``, or None when it is not flagged."""
+    x, name = ctx.x, ctx.model.names[i]
+    why, unidentified = _why(ctx, i, pv, shares, v_max, target)
+    if not why:
+        return None
+    extrap = name in shares
+    reach = min(ctx.field_speed, ctx.max_speed)
+    plan_i, reason = None, None
+    if ctx.space.lower[i] == 0 and at_bound(ctx.space, x, i) == "lower" and x[i] != 0:
+        why.append(
+            f"the logs cannot tell {name} from 0: the test is sized to the fitted "
+            f"{x[i]:.4g} {pv.unit}; a smaller true value needs a longer one"
+        )
+    if x[i] == 0:
+        reason = (
+            f"{name} was fitted at 0: a relative standard error is not defined, and a test "
+            "cannot be sized to a relative target"
+        )
+    else:
+        choice = choose(ctx.cand, i, target, reach if extrap else None)
+        if choice.speeds is None:
+            reach_txt = f", reaching {1e3 * reach:g} mm/s," if extrap else ""
+            reason = (
+                f"no test of at most {max_stages} stages of at most {max_stage_s:g} s at "
+                f"speeds up to {1e3 * ctx.max_speed:g} mm/s{reach_txt} brings it to "
+                f"{target:g}: the best reaches {choice.best_rel:.3g}"
+            )
+        else:
+            nz = ctx.noise
+            gram_now = ctx.info_now * (nz.sigma**2 * (1 + nz.lag1) / (1 - nz.lag1))
+            bias = level_bias(ctx.cand, choice, ctx.blocks, gram_now, nz.level_scatter, x, i)
+            plan_i = _design(choice, x[i], ctx.field_speed, ctx.rig, bias, target, ctx.model.spec)
+    se = pv.stderr
+    return ParamPlan(
+        name=name,
+        unit=pv.unit,
+        value=float(x[i]),
+        stderr_now=se,
+        rel_stderr_now=se / abs(x[i]) if se is not None and x[i] != 0 else None,
+        unidentified=unidentified,
+        extrapolated=extrap,
+        why=tuple(why),
+        plan=plan_i,
+        reason=reason,
+        share_at_field=shares.get(name),
+    )
+
+
 def plan(
     model: str,
     logs,
@@ -217,68 +307,18 @@ def plan(
     noise_var = sigma_w**2 * noise.factor_within
     cand = evaluate(blocks, speeds, lengths, info_now, noise_var, x, scale, int(max_stages))
     shares = extrapolation(m, x, field_speed, v_max, rig.normal, rig.v_eps, rig.n_ref)
-    reach = min(field_speed, max_speed)
-
+    ctx = _Context(m, x, space, cand, blocks, info_now, noise, rig, field_speed, max_speed)
     out = []
     for i, name in enumerate(m.names):
-        if rep_mask[i]:
-            continue
-        pv = result.params[name]
-        se = pv.stderr
-        rel = se / abs(x[i]) if se is not None and x[i] != 0 else None
-        bound = at_bound(space, x, i)
-        why = []
-        if rel is None or not math.isfinite(rel):
-            why.append("no finite relative standard error" + (" (value 0)" if x[i] == 0 else ""))
-        elif rel > target:
-            why.append(f"relative standard error {rel:.3g} is above the target {target:g}")
-        if bound:
-            b = space.lower[i] if bound == "lower" else space.upper[i]
-            why.append(f"at its {bound} bound {b:g} {pv.unit}".rstrip())
-        unidentified = bool(why)
-        extrap = name in shares
-        if extrap:
-            why.append(
-                f"extrapolated: its term is {100 * abs(shares[name]):.3g} % of the friction at "
-                f"{1e3 * field_speed:g} mm/s, the logs stop at {1e3 * v_max:.3g} mm/s"
+        if not rep_mask[i]:
+            entry = _param_plan(
+                ctx, i, result.params[name], shares, v_max, target, max_stages, max_stage_s
             )
-        if not (unidentified or extrap):
-            continue
-        plan_i, reason = None, None
-        if x[i] == 0:
-            reason = (
-                f"{name} was fitted at 0: a relative standard error is not defined; a test "
-                "cannot be sized to a relative target"
-            )
-        else:
-            choice = choose(cand, i, target, reach if extrap else None)
-            if choice.speeds is None:
-                reach_txt = f", reaching {1e3 * reach:g} mm/s," if extrap else ""
-                reason = (
-                    f"no test of at most {max_stages} stages of at most {max_stage_s:g} s at "
-                    f"speeds up to {1e3 * max_speed:g} mm/s{reach_txt} brings it to {target:g}: "
-                    f"the best reaches {choice.best_rel:.3g}"
-                )
-            else:
-                gram_now = info_now * (sigma**2 * (1 + lag1) / (1 - lag1))
-                bias = level_bias(cand, choice, blocks, gram_now, noise.level_scatter, x, i)
-                plan_i = _design(choice, x[i], field_speed, rig, bias, target, m.spec)
-        out.append(
-            ParamPlan(
-                name=name,
-                unit=pv.unit,
-                value=float(x[i]),
-                stderr_now=se,
-                rel_stderr_now=rel,
-                unidentified=unidentified,
-                extrapolated=extrap,
-                why=tuple(why),
-                plan=plan_i,
-                reason=reason,
-                share_at_field=shares.get(name),
-            )
-        )
+            if entry is not None:
+                out.append(entry)
     notes = []
+    if not result.success:
+        notes.append("the fit did not converge: " + result.message)
     if not level_mask.any():
         notes.append(
             f"{m.level.name} has no level coefficient: the new log's level is not a nuisance"

@@ -218,9 +218,7 @@ def format_plan(plan: Plan) -> str:
                 f"{p.value:.4g} {p.unit}",
                 _fmt(p.rel_stderr_now),
                 flag,
-                "none: " + (p.reason or "")
-                if d is None
-                else " ".join(f"{1e3 * v:g}" for v in d.speeds),
+                "none (below)" if d is None else " ".join(f"{1e3 * v:g}" for v in d.speeds),
                 "-" if d is None else f"{d.stage_s:g}",
                 "-" if d is None else _fmt(d.rel_stderr_expected),
             )
@@ -232,6 +230,8 @@ def format_plan(plan: Plan) -> str:
     for p in plan.params:
         for w in p.why:
             lines.append(f"{p.name}: {w}")
+        if p.plan is None and p.reason:
+            lines.append(f"{p.name}: no plan: {p.reason}")
         d = p.plan
         if d is not None:
             strokes = ", ".join(f"{1e3 * s:.3g}" for s in d.strokes)

@@ -253,3 +253,13 @@ def test_an_identified_but_extrapolated_term_is_measured_at_speed():
     assert cv.extrapolated and not cv.unidentified
     assert len(cv.plan.speeds) >= 2 and max(cv.plan.speeds) == pytest.approx(FIELD)
     assert cv.plan.rel_stderr_expected < cv.rel_stderr_now / 10
+
+
+def test_a_term_the_logs_cannot_tell_from_zero_is_sized_to_its_fitted_value():
+    """A truth without c_v: the fit puts c_v at its lower bound 0 (1.7 N·s/m, rel se 24);
+    the plan says the logs cannot tell it from 0 and sizes the test to the fitted value."""
+    logs = ps.replicate_logs(dict(ps.bundled_truth(), c_v=0.0), seed=3)
+    (cv,) = plan(MODEL, logs, FIELD).params
+    assert cv.unidentified and any("at its lower bound 0" in w for w in cv.why)
+    assert any("cannot tell c_v from 0" in w for w in cv.why)
+    assert cv.plan is not None and cv.plan.rel_stderr_expected <= 0.2
