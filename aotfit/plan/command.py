@@ -7,7 +7,7 @@ this module knows nothing of aotsim.
 from __future__ import annotations
 
 import shlex
-from typing import Iterable
+from typing import Any, Iterable, Mapping
 
 
 def speed_text(speed: float) -> str:
@@ -46,3 +46,39 @@ def plan_command(
         parts += ["--max-speed", speed_text(max_speed)]
     parts += [str(e) for e in extra]
     return " ".join(shlex.quote(p) for p in parts)
+
+
+def plan_command_for_set(
+    pset: Mapping[str, Any],
+    field_speed: float,
+    *,
+    add_terms: Iterable[str] = (),
+    target: float | None = None,
+    max_speed: float | None = None,
+) -> str:
+    """The ``aotfit plan`` command for a parameter set of ``aotfit db export`` (what aotsim
+    reads): its logs (``provenance.logs[].path``, in order), its model, its seed.
+
+    ``add_terms`` adds terms to the model first: a term the diagnosis tested and did not
+    count (``viscous`` on the OBM logs) is the one a plan must size a test for.
+
+    Raises
+    ------
+    ValueError
+        The set names no model or no log paths.
+    """
+    from aotfit.models import parse_spec
+
+    prov = pset.get("provenance") or {}
+    logs = [lg.get("path") for lg in (prov.get("logs") or pset.get("logs") or [])]
+    if not pset.get("model") or not logs or not all(logs):
+        raise ValueError("the parameter set names no model or no log paths: no plan command")
+    model = parse_spec(str(pset["model"]))
+    for term in add_terms:
+        if not model.has(term):
+            model = model.plus(term)
+    seed = prov.get("seed")
+    extra = ["--seed", str(int(seed))] if isinstance(seed, int) and seed != 0 else []
+    return plan_command(
+        logs, model.spec, field_speed, target=target, max_speed=max_speed, extra=extra
+    )

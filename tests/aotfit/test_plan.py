@@ -263,3 +263,18 @@ def test_a_term_the_logs_cannot_tell_from_zero_is_sized_to_its_fitted_value():
     assert cv.unidentified and any("at its lower bound 0" in w for w in cv.why)
     assert any("cannot tell c_v from 0" in w for w in cv.why)
     assert cv.plan is not None and cv.plan.rel_stderr_expected <= 0.2
+
+
+def test_plan_command_for_an_exported_set_adds_the_untested_term():
+    from aotfit.plan import plan_command_for_set
+
+    sets = json.loads((ROOT / "tests/aotsim/data/diagnosed_fits.json").read_text())["sets"]
+    pset = next(s for s in sets if s["combo"] == "G105/OBM/shale")
+    line = plan_command_for_set(pset, 0.3, add_terms=["viscous"])
+    args = shlex.split(line)
+    assert args[:2] == ["aotfit", "plan"]
+    assert args[2:5] == [f"datasets/logs/tribometer/G105_OBM_shale_r{i}.csv" for i in (1, 2, 3)]
+    assert args[args.index("--model") + 1] == "stribeck+viscous"
+    assert args[args.index("--field-speed") + 1] == "300 mm/s"
+    with pytest.raises(ValueError, match="no log paths"):
+        plan_command_for_set({"model": "stribeck"}, 0.3)
