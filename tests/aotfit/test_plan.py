@@ -278,3 +278,12 @@ def test_plan_command_for_an_exported_set_adds_the_untested_term():
     assert args[args.index("--field-speed") + 1] == "300 mm/s"
     with pytest.raises(ValueError, match="no log paths"):
         plan_command_for_set({"model": "stribeck"}, 0.3)
+
+
+def test_the_docs_example_is_todays_output():
+    """docs/plan.md shows the bundled example's text output as the command prints it."""
+    res = CliRunner().invoke(main, ["plan", *LOGS, "--model", MODEL, "--field-speed", "300 mm/s"])
+    assert res.exit_code == 0, res.output
+    doc = (ROOT / "docs/plan.md").read_text(encoding="utf-8")
+    missing = [line for line in res.stdout.splitlines() if line not in doc]
+    assert not missing, "docs/plan.md's example is stale:\n" + "\n".join(missing)
