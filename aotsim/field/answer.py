@@ -122,12 +122,8 @@ def plan_notes(
             flagged.setdefault(c["name"].split(" ", 1)[0], ("undetected", "viscous"))
     if not flagged or nominal is None:
         return []
-    logs = [
-        str(lg.get("path"))
-        for lg in ((pset or {}).get("provenance") or {}).get("logs") or []
-        if isinstance(lg, Mapping) and lg.get("path")
-    ]
-    model = str((pset or {}).get("model") or "")
+    from aotfit.plan import plan_command_for_set
+
     out = []
     for param, (kind, term) in flagged.items():
         cases = [
@@ -138,13 +134,10 @@ def plan_notes(
         if not cases:
             continue
         span = max(abs(c["delta_wob_N"] - nominal) for c in cases)
-        spec = model if not term or term in model.split("+") else f"{model}+{term}"
-        cmd = (
-            f"aotfit plan {' '.join(logs)} --model {spec} --field-speed "
-            f'"{wall_speed * 1e3:.0f} mm/s"'
-            if logs
-            else "aotfit plan (the set records no log paths)"
-        )
+        try:
+            cmd = plan_command_for_set(pset or {}, wall_speed, add_terms=[term] if term else [])
+        except ValueError as exc:  # no model or no log paths in the set
+            cmd = f"aotfit plan (not for this set: {exc})"
         out.append(
             f"{param}: moves ΔWOB by up to {span / 1e3:.1f} kN of the band "
             f"({band['low_N'] / 1e3:.1f}–{band['high_N'] / 1e3:.1f} kN; "

@@ -212,7 +212,7 @@ def test_plan_notes_say_what_a_flagged_term_spans_and_how_to_pin_it():
     (line,) = plan_notes(pset, flags, band, 0.3)
     assert line.startswith("c_v: moves ΔWOB by up to 50.0 kN of the band (60.0–112.0 kN; c_v at")
     assert line.endswith(
-        'aotfit plan logs/r1.csv logs/r2.csv --model stribeck+viscous --field-speed "300 mm/s"'
+        "aotfit plan logs/r1.csv logs/r2.csv --model stribeck+viscous --field-speed '300 mm/s'"
     )
     assert plan_notes(pset, flags, {**band, "cases": band["cases"][::2]}, 0.3) == []
     assert plan_notes(pset, flags, None, 0.3) == []
