@@ -58,6 +58,7 @@ __all__ = [
     "set_label",
     "LEVELS",
     "DYNAMICS",
+    "WALL_DROPPED",
 ]
 
 LEVELS = {"coulomb": 0, "stribeck": 1}
@@ -66,6 +67,8 @@ _DROPPED = ("offset",)
 #: nuisance terms of a joint lab fit, dropped before the spec is parsed (the field
 #: uses the mean replicate); their parameters (rep_1 … rep_{G-1}) are ignored
 _NUISANCE = ("replicate",)
+#: every term of a lab fit that the wall does not see
+WALL_DROPPED = _DROPPED + _NUISANCE
 _NUISANCE_PARAM = "rep_"
 _REFUSED = ("asymmetry", "drift", "rate_state", "load_exponent")
 

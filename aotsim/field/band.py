@@ -25,7 +25,9 @@ modelling choice the logs cannot test went the other way". Its cases:
 * **tool spring rate** – when the case marks the tool's data as assumed
   (``[oscillator] tool_data = "assumed"``, the default), the spring at each end of
   :data:`TOOL_SPRINGS`, from a soft shock tool to the study's stiff spring (ΔWOB about
-  doubles between them on JHW-X: docs/validation.md);
+  doubles between them on JHW-X: docs/validation.md). A pressure pair across a stiff
+  spring cancels itself (the tool would not move), so the stiff case of a pressure-pair
+  tool is the study's tool: its spring with its reading of the excitation;
 * **tool placement ±100 m**.
 
 Cheap by construction: a case is run on a coarser grid (:data:`BAND_DS`, 2 m,
@@ -66,6 +68,9 @@ PLACEMENT_STEP = 100.0
 #: spring (2e6 N/m, about 11 400 lbf/in; shock tools run 1e6–1e7) and the study's
 #: "high-stiffness spring" (1e8 N/m)
 TOOL_SPRINGS = (2e6, 1e8)
+#: from this rate [N/m] on a spring is the study's stiff one: a pressure pair across it
+#: would cancel, so its band case runs the study's reading of the excitation
+STIFF_SPRING = 1e7
 #: one-sided 95 % quantile of the standard normal (the detection limit of a parameter)
 UPPER_95 = 1.6448536269514722
 #: terms whose detection limit the band runs: term -> its amplitude parameter (zero = absent)
@@ -215,16 +220,26 @@ def band_cases(
     osc = case.oscillator
     if getattr(osc, "tool_data", "assumed") == "assumed":
         for k in TOOL_SPRINGS:
-            if abs(k - osc.stiffness) > 0.01 * osc.stiffness:
-                what = "a soft shock-tool spring" if k < 1e7 else "the study's stiff spring"
-                out.append(
-                    BandCase(
-                        f"tool spring {k:.3g} N/m ({what}; the case's {osc.stiffness:.3g} N/m "
-                        "is assumed)",
-                        "tool",
-                        {"oscillator.stiffness": k},
-                    )
+            if abs(k - osc.stiffness) <= 0.01 * osc.stiffness:
+                continue
+            over: dict[str, Any] = {"oscillator.stiffness": k}
+            if k < STIFF_SPRING:
+                what = "a soft shock-tool spring"
+            elif osc.excitation == "pressure_pair":
+                # a pressure pair across a stiff spring cancels itself (docs/validation.md
+                # §2: 4.5 kN): a stiff tool is the study's, driven as the study reads it
+                over["oscillator.excitation"] = "study"
+                what = "the study's stiff spring, F_u − F_d = F_e as the study reads it"
+            else:
+                what = "the study's stiff spring"
+            out.append(
+                BandCase(
+                    f"tool spring {k:.3g} N/m ({what}; the case's {osc.stiffness:.3g} N/m "
+                    "is assumed)",
+                    "tool",
+                    over,
                 )
+            )
     d0 = case.oscillator.distance_from_bit
     for d in (d0 - PLACEMENT_STEP, d0 + PLACEMENT_STEP):
         if 0 < d < case.well.total_depth:

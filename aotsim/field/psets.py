@@ -132,7 +132,11 @@ def competing_fits(
 
 
 def _terms(pset: Mapping[str, Any]) -> frozenset[str]:
-    return frozenset(str(pset.get("model") or "").split("+")) - {""}
+    """The model's terms that reach the wall (lab nuisances such as ``replicate`` and
+    ``offset`` left out: :mod:`aotsim.case.friction` drops them)."""
+    from aotsim.case.friction import WALL_DROPPED
+
+    return frozenset(str(pset.get("model") or "").split("+")) - {""} - set(WALL_DROPPED)
 
 
 def undetected_fits(
@@ -140,8 +144,9 @@ def undetected_fits(
 ) -> list[dict[str, Any]]:
     """Fits of the same data as ``chosen`` whose model is ``chosen``'s plus one term.
 
-    The diagnosis tests each candidate term by such a refit and keeps the model
-    without it when the term does not count (``scripts/demo.py`` and
+    The diagnosis tests each candidate term by such a refit (with its nuisance terms,
+    e.g. ``replicate``, which do not count here: they never reach the wall) and keeps the
+    model without it when the term does not count (``scripts/demo.py`` and
     ``scripts/diagnosed_fits.py`` store those refits). So a term here is one the lab
     logs did not detect; the band runs it at its detection limit
     (:func:`aotsim.field.band.band_cases`). Returns ``[{"term", "set"}]``, one per

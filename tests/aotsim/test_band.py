@@ -127,6 +127,11 @@ def test_band_cases_name_each_alternative():
     # the case's 5e6 N/m spring is assumed: the band runs a soft and the study's stiff one
     assert [c.overrides for c in cases[3:5]] == [
         {"oscillator.stiffness": 2e6},
+        {"oscillator.stiffness": 1e8, "oscillator.excitation": "study"},  # not a shorted pair
+    ]
+    study = case.replace({"oscillator.excitation": "study"})
+    assert [c.overrides for c in band_cases(study, wf)[0] if c.kind == "tool"] == [
+        {"oscillator.stiffness": 2e6},
         {"oscillator.stiffness": 1e8},
     ]
     assert cases[5].overrides == {"oscillator.distance_from_bit": 200.0}  # 0 m is no placement
@@ -164,6 +169,10 @@ def test_undetected_fits_are_the_chosen_model_plus_one_term():
     got = undetected_fits(group, chosen)
     assert [(g["term"], g["set"]["provenance"]["fit_id"]) for g in got] == [("viscous", 2)]
     assert undetected_fits(group, _fit(7, "stribeck", level, logs=[])) == []
+    # the diagnosis refits with its nuisance terms kept: replicate never reaches the wall
+    joint = _fit(8, "stribeck+replicate+viscous", _tribometer_set()["params"])
+    got = undetected_fits([chosen, joint], chosen)
+    assert [(g["term"], g["set"]["provenance"]["fit_id"]) for g in got] == [("viscous", 8)]
 
 
 def test_undetected_viscous_runs_at_its_detection_limit():
@@ -180,9 +189,7 @@ def test_undetected_viscous_runs_at_its_detection_limit():
     (u,) = [c for c in cases if c.kind == "undetected"]
     assert u.name.startswith("c_v at the detection limit of the lab logs (<= 20.8 ")
     assert "up to 6 mm/s" in u.name
-    assert u.friction.c_v_per_n == pytest.approx(
-        from_parameter_set(at_limit).c_v_per_n, rel=1e-12
-    )
+    assert u.friction.c_v_per_n == pytest.approx(from_parameter_set(at_limit).c_v_per_n, rel=1e-12)
     assert u.friction.c_v_per_n == pytest.approx(
         from_parameter_set(refit).c_v_per_n * limit / 20.0, rel=1e-12
     )
