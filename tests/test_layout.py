@@ -92,3 +92,26 @@ def test_architecture_page_shows_todays_graph():
     assert arch.updated(text) == text, (
         "docs/architecture.md is stale: run python scripts/make_architecture_docs.py"
     )
+
+
+@pytest.mark.parametrize("pkg", ASSERTED)
+def test_the_package_face_names_what_it_documents_and_imports_nothing_heavy(pkg):
+    """``from aotfit import diagnose`` works; ``import aotfit`` alone loads no numeric stack."""
+    import importlib
+    import subprocess
+
+    mod = importlib.import_module(pkg)
+    clash = [n for n in mod._FACE if (ROOT / pkg / n).is_dir()]
+    assert not clash, f"{clash} are subpackages of {pkg}: a face name would shadow them"
+    for name, where in mod._FACE.items():
+        obj = getattr(mod, name)
+        assert obj is getattr(importlib.import_module(where), name), name
+        assert name in mod.__doc__, f"{pkg}'s docstring does not name {name}"
+    code = (
+        f"import sys, {pkg}; heavy = [m for m in ('numpy', 'numba', 'lmfit', 'pandas', "
+        "'matplotlib') if m in sys.modules]; print(','.join(heavy))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "", f"import {pkg} loads {out.stdout.strip()}"
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        getattr(mod, "nope")
