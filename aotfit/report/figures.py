@@ -105,35 +105,26 @@ def _ylabel(data) -> str:
 
 
 def fig_stribeck(data, fits):
-    """Per-stage means of |F|/N ± 2 SE and every model's steady curve."""
+    """Steady sliding levels |F|/N ± 2 SE per stage and direction, measured and modelled.
+
+    The measured points and the models' points are means over the *same* sliding
+    samples (:mod:`aotfit.steady`); each model's steady curve is drawn through them
+    (forward; backward dotted where the model's two directions differ).
+    """
     from aotfit.models import Series, parse_spec
+    from aotfit.steady import group_levels, steady_groups
 
     fig = _figure(7.5, 4.2)
     ax = fig.add_subplot(1, 1, 1)
-    v, y = data.series.v, data.y
-    normal = np.abs(data.series.normal)
-    tsr = time_since_reversal(data.series.t, v, data.series.starts)
-    keys = data.log_index * 1000 + np.round(data.stage).astype(int)
+    v = data.series.v
+    groups = steady_groups(data)
     for direction, marker in ((1, "o"), (-1, "s")):
-        sp, mu, err = [], [], []
-        for k in np.unique(keys):
-            m = (keys == k) & (np.sign(v) == direction)
-            if np.count_nonzero(m) < 5:
-                continue
-            plateau = np.median(np.abs(v[m]))
-            s = (
-                m
-                & (np.abs(np.abs(v) - plateau) < 0.05 * plateau)
-                & (tsr > np.quantile(tsr[m], 0.2))
-            )
-            if np.count_nonzero(s) < 3:
-                s = m
-            ratio = np.abs(y[s]) / np.where(normal[s] > 0, normal[s], 1.0)
-            sp.append(plateau * 1e3)
-            mu.append(ratio.mean())
-            err.append(2 * ratio.std(ddof=1) / math.sqrt(len(ratio)))
+        gs = [g for g in groups if g.direction == direction]
+        if not gs:
+            continue
+        mu, err = group_levels(data, gs, data.y)
         ax.errorbar(
-            sp,
+            [g.speed * 1e3 for g in gs],
             mu,
             yerr=err,
             fmt=marker,
@@ -142,28 +133,42 @@ def fig_stribeck(data, fits):
             mfc="none",
             label=f"measured, {'forward' if direction > 0 else 'backward'}",
         )
-    vmin = max(float(np.min(np.abs(v)[np.abs(v) > 0])) if np.any(v != 0) else 1e-5, 1e-6)
-    grid = np.geomspace(max(vmin, 1e-3 * np.abs(v).max()), np.abs(v).max(), 200)
+        for i, (label, res) in enumerate(fits):
+            level, _ = group_levels(data, gs, res.residuals + data.y)
+            ax.plot(
+                [g.speed * 1e3 for g in gs], level, "x", ms=5, color=COLORS[i % 6],
+                gid=f"model-{i}-{'forward' if direction > 0 else 'backward'}",
+            )
+    speed = np.abs(v)
+    vmin = max(float(np.min(speed[speed > 0])) if np.any(speed > 0) else 1e-5, 1e-6)
+    grid = np.geomspace(max(vmin, 1e-3 * speed.max()), speed.max(), 200)
+    normal = np.abs(data.series.normal)
     n_ref = float(np.median(normal[normal > 0])) if np.any(normal > 0) else 1.0
+    per_n = n_ref if data.target == "force" else 1.0
     for i, (label, res) in enumerate(fits):
         # the curve of the mean log: a replicate term (one level per log, mean 1) is left out
         model = parse_spec("+".join(t for t in res.model.split("+") if t != "replicate"))
         values = {k: v for k, v in res.values.items() if k in model.names}
-        s = Series.from_segments(
-            [(np.full_like(grid, np.median(data.series.t)), grid, np.full_like(grid, n_ref))],
-            steady=True,
-            v_eps=data.series.v_eps,
-            n_ref=data.series.n_ref,
-        )
-        with np.errstate(all="ignore"):
-            f = model.evaluate(values, s)
+        curves = []
+        for direction in (1.0, -1.0):
+            s = Series.from_segments(
+                [(np.full_like(grid, np.median(data.series.t)), direction * grid,
+                  np.full_like(grid, n_ref))],
+                steady=True,
+                v_eps=data.series.v_eps,
+                n_ref=data.series.n_ref,
+            )
+            with np.errstate(all="ignore"):
+                curves.append(np.abs(model.evaluate(values, s)) / per_n)
         if len(values) < len(res.values):
             label += " (mean replicate)"
-        ax.plot(grid * 1e3, np.abs(f) / n_ref, "-", color=COLORS[i % 6], label=label)
+        ax.plot(grid * 1e3, curves[0], "-", color=COLORS[i % 6], label=label)
+        if np.nanmax(np.abs(curves[1] - curves[0])) > 5e-3 * np.nanmax(np.abs(curves[0])):
+            ax.plot(grid * 1e3, curves[1], ":", color=COLORS[i % 6])
     ax.set_xscale("log")
     ax.set_xlabel("sliding speed [mm/s]")
-    ax.set_ylabel("|F| / N [-]")
-    ax.set_title("Stribeck curve: steady stage means ± 2 SE and the models")
+    ax.set_ylabel("|F| / N [-]" if data.target == "force" else _ylabel(data))
+    ax.set_title("steady sliding levels ± 2 SE (o, s) and the models (x, lines)")
     ax.legend(fontsize=7)
     return fig
 
@@ -266,7 +271,7 @@ def figures(obj) -> list[tuple[str, str, Any]]:
         )
     ]
     kinds = {lg.kind for lg in data.logs}
-    if "tribometer" in kinds and not data.series.steady:
+    if "tribometer" in kinds or "curve" in kinds:
         out.append(("stribeck", "Stribeck curve", fig_stribeck(data, fits)))
     if "shaker" in kinds:
         out.append(

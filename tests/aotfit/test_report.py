@@ -8,10 +8,14 @@ import os
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from aotfit import synth
+from aotfit.data import prepare
 from aotfit.diagnose import compare, diagnose, explain
+from aotfit.identify import fit
+from aotfit.logs import ReadOptions, read_log
 from aotfit.report import (
     format_comparison,
     format_diagnosis,
@@ -20,6 +24,10 @@ from aotfit.report import (
     write_pngs,
     write_report,
 )
+from aotfit.report.figures import figures
+from tests.realfiles import RECIPROCATING
+
+PROFILES = RECIPROCATING.parents[1] / "profiles"
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
@@ -68,8 +76,29 @@ def test_html_is_self_contained(diag, tmp_path):
     assert "Where it fails" in text and "stribeck+viscous" in text
 
 
+def _figure(obj, stem):
+    return next(fig for name, _, fig in figures(obj) if name == stem)
+
+
 def test_shaker_report_has_hysteresis_loops(shaker_diag):
+    """The loop panel draws the last two cycles: measured force against displacement, and
+    the model's force on the same samples."""
     assert "fig-hysteresis" in render_html(shaker_diag)
+    ax = _figure(shaker_diag, "hysteresis").axes[0]
+    lines = {ln.get_label(): ln for ln in ax.lines}
+    log, data, base = shaker_diag.data.logs[0], shaker_diag.data, shaker_diag.base
+    f_hz = float(log.meta["frequency"])
+    last = log.t >= log.t.max() - 2.0 / f_hz
+    assert 0.15 * log.n_rows < last.sum() < 0.25 * log.n_rows  # two cycles of 1 s at 10 Hz
+    measured = lines["measured"]
+    np.testing.assert_allclose(measured.get_xdata(), log.x[last] * 1e6)
+    np.testing.assert_allclose(measured.get_ydata(), log.friction[last])
+    model = lines[shaker_diag.model]
+    np.testing.assert_allclose(model.get_ydata(), (base.residuals + data.y)[last])
+    # the loop is a loop: the measured force at one displacement differs by direction
+    up = log.v[last] > 0
+    assert np.ptp(log.friction[last]) > 1.5 * 0.3 * 40
+    assert np.median(log.friction[last][up]) > 0 > np.median(log.friction[last][~up])
 
 
 def test_png_only_mode(shaker_diag, tmp_path):
@@ -151,6 +180,53 @@ def test_stribeck_curve_of_a_fit_with_a_replicate_term(tmp_path):
         for s, mc in enumerate((0.24, 0.25, 0.26))
     ]
     cmp_ = compare(["stribeck", "stribeck+replicate"], logs)
-    assert cmp_.models[1].fit.values["rep_1"] != 0.0
+    res = cmp_.models[1].fit
+    assert res.values["rep_1"] != 0.0
     text = write_report(cmp_, tmp_path / "r.html").read_text(encoding="utf-8")
     assert "Stribeck curve" in text
+    ax = _figure(cmp_, "stribeck").axes[0]
+    curve = next(ln for ln in ax.lines if ln.get_label() == "stribeck+replicate (mean replicate)")
+    v = curve.get_xdata() * 1e-3  # mm/s -> m/s
+    p = res.values
+    mean_level = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-((v / p["v_s"]) ** p["delta"]))
+    np.testing.assert_allclose(curve.get_ydata(), mean_level, rtol=1e-9)
+    # the measured steady levels: the three logs' stribeck+viscous truth at their stage speeds
+    measured = ax.containers[0]  # the forward errorbar
+    speed, level = (np.asarray(a, dtype=float) for a in measured.lines[0].get_data())
+    assert len(speed) == 3 * len(V)
+    for mc, s0 in zip((0.24, 0.25, 0.26), range(0, 3 * len(V), len(V))):
+        vv = speed[s0 : s0 + len(V)] * 1e-3
+        truth = mc + (0.35 - mc) * np.exp(-vv / 5e-4) + 150.0 * vv / 40.0
+        np.testing.assert_allclose(level[s0 : s0 + len(V)], truth, rtol=0.01)
+
+
+def test_stribeck_panel_of_the_shared_reciprocating_file():
+    """The panel's measured level is the force plateau of the sliding strokes.
+
+    The plateau is computed here from the file's own columns (numpy, not the reader):
+    the velocity by central differences of the position, the samples at ≥ 95 % of the
+    top speed (the strokes' sliding part), the median of |F|/N there. The panel used to
+    show 0.18–0.21 against this 0.46–0.47.
+    """
+    raw = np.loadtxt(RECIPROCATING, skiprows=1)
+    t, normal, x, force = raw.T  # s, µN, mm, µN
+    v = np.gradient(x, t)
+    speed = np.abs(v)
+    top = speed >= 0.95 * np.quantile(speed, 0.99)
+    plateau = float(np.median(np.abs(force[top]) / normal[top]))
+    assert 0.44 < plateau < 0.49
+    log = read_log(RECIPROCATING, ReadOptions(profile=PROFILES / "frictionmodels.toml"))
+    data = prepare([log])
+    res = fit("coulomb+dahl+offset", data, seed=0)
+    from aotfit.report.figures import fig_stribeck
+
+    ax = fig_stribeck(data, [("coulomb+dahl+offset", res)]).axes[0]
+    for container in ax.containers:  # forward, backward
+        speed_mm_s, level = (np.asarray(a, dtype=float) for a in container.lines[0].get_data())
+        assert len(level) == 1
+        assert abs(level[0] - plateau) < 0.02 * plateau
+        assert 0.23 < speed_mm_s[0] < 0.26
+    # the model's points: the same samples, the same mean
+    for direction in ("forward", "backward"):
+        pts = next(ln for ln in ax.lines if ln.get_gid() == f"model-0-{direction}")
+        assert abs(pts.get_ydata()[0] - plateau) < 0.07 * plateau
