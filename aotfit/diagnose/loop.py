@@ -161,10 +161,25 @@ def _test(name, bigger, data, work, work_cv, feats, seed, progress, nuisance=Fal
     counts = bool(dbic < DBIC_THRESHOLD and f.cv_gain >= CV_MARGIN)
     evidence = _evidence(sig, f)
     lost = [] if nuisance else _unidentified(res, work)
+    reason = None if counts else _not_counted(f)
     if counts and lost:
         counts = False
-        evidence += "; not counted: the refit cannot identify the term (" + "; ".join(lost) + ")"
-    return Finding(**{**f.__dict__, "evidence": evidence, "counts": counts})
+        reason = "the refit cannot identify the term (" + "; ".join(lost) + ")"
+        evidence += "; not counted: " + reason
+    return Finding(**{**f.__dict__, "evidence": evidence, "counts": counts, "reason": reason})
+
+
+def _not_counted(f: Finding) -> str:
+    """Why a refit with these scores is no finding (the decision rule's words)."""
+    if not f.delta_bic < DBIC_THRESHOLD:
+        return f"ΔBIC {f.delta_bic:.1f} is not below {DBIC_THRESHOLD:g}"
+    gain = f.cv_gain
+    if not math.isfinite(gain):
+        return "the cross-validated rmse could not be computed"
+    need = f"{100 * CV_MARGIN:g} %"
+    if gain < 0:
+        return f"the CV rmse rose {-100 * gain:.1f} % (a finding needs a fall of {need})"
+    return f"the CV rmse fell {100 * gain:.1f} %, less than the {need} a finding needs"
 
 
 def diagnose(
@@ -261,6 +276,8 @@ def explain(
             None,
             None,
             "starting model",
+            tuple(diag.candidates()),
+            diag.verdict,
         )
     ]
     if on_step:
@@ -301,6 +318,8 @@ def explain(
                 top.delta_bic,
                 top.effect,
                 top.evidence,
+                tuple(diag.candidates()),
+                diag.verdict,
             )
         )
         if on_step:

@@ -69,6 +69,7 @@ class Finding:
     signature: Signature | None = field(default=None, repr=False, compare=False)
     fit: FitResult | None = field(default=None, repr=False, compare=False)
     nuisance: bool = False
+    reason: str | None = None  # why it does not count (None when it counts)
 
     @property
     def cv_gain(self) -> float:
@@ -89,6 +90,43 @@ class Finding:
             "evidence",
         )
         return {k: getattr(self, k) for k in keys}
+
+    def row(self) -> dict[str, Any]:
+        """This candidate's row of the candidate table (see :meth:`Diagnosis.candidates`)."""
+        return {
+            "effect": self.effect,
+            "tested": True,
+            "counted": self.counts,
+            "nuisance": self.nuisance,
+            "reason": self.reason,
+            "delta_bic": self.delta_bic,
+            "rmse_after": self.rmse_after,
+            "cv_rmse_after": _finite(self.cv_rmse_after),
+            "cv_gain": _finite(self.cv_gain),
+            "evidence": self.evidence,
+            "signature": self.signature.text if self.signature else None,
+        }
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def skipped_row(effect: str, reason: str) -> dict[str, Any]:
+    """The candidate table's row of a term that was not tested, with the reason."""
+    return {
+        "effect": effect,
+        "tested": False,
+        "counted": False,
+        "nuisance": False,
+        "reason": reason,
+        "delta_bic": None,
+        "rmse_after": None,
+        "cv_rmse_after": None,
+        "cv_gain": None,
+        "evidence": None,
+        "signature": None,
+    }
 
 
 @dataclass(frozen=True)
@@ -127,12 +165,25 @@ class Diagnosis:
     def suggested_model(self) -> str:
         return self.top.suggested_model if self.top else self.model
 
+    def candidates(self) -> list[dict[str, Any]]:
+        """The whole candidate table: every term tested (ranked as the text shows them),
+        then every term not tested, with the reason.
+
+        Keys: ``effect``, ``tested``, ``counted``, ``nuisance``, ``reason`` (why it did
+        not count or was not tested; None when it counts), ``delta_bic``,
+        ``rmse_after``, ``cv_rmse_after`` (None where CV did not run), ``cv_gain`` (its
+        relative fall against the model's own CV rmse), ``evidence``
+        and ``signature`` (the residual signature the text prints).
+        """
+        return [f.row() for f in self.tested] + [skipped_row(n, r) for n, r in self.skipped]
+
     def to_dict(self) -> dict[str, Any]:
         out = {
             "model": self.model,
             "metrics": dict(self.metrics),
             "where": [r.to_dict() for r in self.where],
             "findings": [f.to_dict() for f in self.findings],
+            "candidates": self.candidates(),
             "nuisance": [f.to_dict() for f in self.nuisance],
             "verdict": self.verdict,
             "suggested_model": self.suggested_model,
@@ -161,6 +212,10 @@ class Step:
     delta_bic: float | None  # to the previous step
     added: str | None  # the term added to reach this model
     evidence: str
+    #: the candidate table of this step's model (:meth:`Diagnosis.candidates`); empty for
+    #: the replicate nuisance, which enters together with the next finding
+    candidates: tuple[dict, ...] = field(default=(), compare=False)
+    verdict: str | None = None  # the diagnosis of this step's model
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -171,6 +226,8 @@ class Step:
             "delta_bic": self.delta_bic,
             "added": self.added,
             "evidence": self.evidence,
+            "verdict": self.verdict,
+            "candidates": [dict(c) for c in self.candidates],
         }
 
 

@@ -16,12 +16,18 @@ with matplotlib's Agg canvas directly (no pyplot state):
 
 from aotfit.report.figures import MAX_POINTS, figures, write_pngs
 from aotfit.report.html import render_html, write_report
-from aotfit.report.text import format_comparison, format_diagnosis, format_step
+from aotfit.report.text import (
+    format_candidates,
+    format_comparison,
+    format_diagnosis,
+    format_step,
+)
 
 __all__ = [
     "MAX_POINTS",
     "figures",
     "format_comparison",
+    "format_candidates",
     "format_diagnosis",
     "format_step",
     "render_html",

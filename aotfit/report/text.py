@@ -41,22 +41,7 @@ def format_diagnosis(d, next_command: str | None = None) -> str:
     out += ["", "where it fails:"]
     out += [f"  {r.sentence()}" for r in d.where]
     out += ["", "candidate effects (a finding needs ΔBIC < -10 and the CV rmse down >= 2 %):"]
-    for f in d.tested:
-        mark = "*" if f.counts else " "
-        if f.nuisance:
-            mark = "n" if f.counts else " "
-        cv = (
-            f"{_f(f.cv_rmse_after)} ({-100 * f.cv_gain:+.1f} %)"
-            if math.isfinite(f.cv_rmse_after)
-            else "—"
-        )
-        out.append(
-            f"  {mark} {f.effect:14s} ΔBIC {f.delta_bic:10.1f}  rmse {_f(f.rmse_after)}  "
-            f"CV rmse {cv}"
-        )
-        out.append(f"      {f.signature.text if f.signature else f.evidence}")
-    for name, why in d.skipped:
-        out.append(f"    {name:14s} not tested: {why}")
+    out += format_candidates(d.candidates())
     if d.nuisance:
         out.append("  (n: a nuisance, kept in the model while the others were tested)")
     out += ["", f"verdict: {d.verdict}"]
@@ -78,6 +63,37 @@ def format_diagnosis(d, next_command: str | None = None) -> str:
             unit = "" if p.unit == "-" else f" {p.unit}"
             out.append(f"  {name:8s} {p.value:.5g}{se}{unit}")
     return "\n".join(out)
+
+
+def format_candidates(rows, indent: str = "  ") -> list[str]:
+    """The candidate table (:meth:`aotfit.diagnose.Diagnosis.candidates`) as text lines.
+
+    A tested candidate takes two lines (its scores; its residual signature) and a third
+    when it does not count (the reason); a candidate not tested one line with the reason.
+    The JSON of ``--json`` is the same rows, so the two say the same.
+    """
+    out = []
+    for c in rows:
+        if not c["tested"]:
+            out.append(f"{indent}  {c['effect']:14s} not tested: {c['reason']}")
+            continue
+        mark = ("n" if c["nuisance"] else "*") if c["counted"] else " "
+        cv = c["cv_rmse_after"]
+        before = _cv_before(c)
+        cv_text = "—" if cv is None else f"{_f(cv)}{before}"
+        out.append(
+            f"{indent}{mark} {c['effect']:14s} ΔBIC {c['delta_bic']:10.1f}  "
+            f"rmse {_f(c['rmse_after'])}  CV rmse {cv_text}"
+        )
+        out.append(f"{indent}    {c['signature'] or c['evidence']}")
+        if not c["counted"]:
+            out.append(f"{indent}    not counted: {c['reason']}")
+    return out
+
+
+def _cv_before(c) -> str:
+    gain = c.get("cv_gain")
+    return "" if gain is None else f" ({-100 * gain:+.1f} %)"
 
 
 def format_step(s) -> str:

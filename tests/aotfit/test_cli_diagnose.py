@@ -93,6 +93,90 @@ def test_explain_prints_one_line_per_step(log_path):
     assert doc["verdict"] == "missing: viscous"
 
 
+def _text_table(text: str) -> list[dict]:
+    """The candidate table as the text prints it, read back into rows."""
+    import re
+
+    lines = text.split("candidate effects", 1)[1].split("\nverdict:", 1)[0].splitlines()[1:]
+    rows, i = [], 0
+    while i < len(lines):
+        line = lines[i]
+        skipped = re.match(r"^    (\w+)\s+not tested: (.*)$", line)
+        if skipped:
+            rows.append({"effect": skipped[1], "tested": False, "reason": skipped[2]})
+            i += 1
+            continue
+        tested = re.match(
+            r"^  ([*n ]) (\w+)\s+ΔBIC\s+(\S+)  rmse (\S+)  CV rmse (\S+)", line
+        )
+        if not tested:
+            i += 1
+            continue
+        row = {
+            "effect": tested[2],
+            "tested": True,
+            "counted": tested[1] != " ",
+            "delta_bic": float(tested[3]),
+            "rmse_after": float(tested[4]),
+            "cv_rmse_after": None if tested[5] == "—" else float(tested[5]),
+            "signature": lines[i + 1].strip(),
+            "reason": None,
+        }
+        i += 2
+        if i < len(lines) and lines[i].startswith("      not counted: "):
+            row["reason"] = lines[i].split("not counted: ", 1)[1]
+            i += 1
+        rows.append(row)
+    return rows
+
+
+def test_diagnose_json_carries_the_candidate_table_the_text_prints(log_path):
+    """Every candidate, tested or not, with its scores and why it did not count."""
+    text = run(diagnose, [log_path, "--model", "coulomb"]).stdout
+    doc = json.loads(run(diagnose, [log_path, "--model", "coulomb", "--json"]).stdout)
+    table = doc["candidates"]
+    keys = {"effect", "tested", "counted", "reason", "delta_bic", "rmse_after"}
+    assert all(keys | {"cv_rmse_after", "evidence"} <= set(c) for c in table)
+    printed = _text_table(text)
+    assert [c["effect"] for c in printed] == [c["effect"] for c in table]
+    assert len(table) >= 8  # every registered term but coulomb, tested or with a reason
+    for p, c in zip(printed, table):
+        assert p["tested"] == c["tested"] and p["reason"] == c["reason"], c["effect"]
+        if not c["tested"]:
+            assert c["delta_bic"] is None and c["counted"] is False and c["reason"]
+            continue
+        assert p["counted"] == c["counted"]
+        assert p["delta_bic"] == pytest.approx(c["delta_bic"], abs=0.051)
+        assert p["rmse_after"] == pytest.approx(c["rmse_after"], rel=6e-4)
+        if c["cv_rmse_after"] is None:
+            assert p["cv_rmse_after"] is None
+        else:
+            assert p["cv_rmse_after"] == pytest.approx(c["cv_rmse_after"], rel=6e-4)
+        assert p["signature"] in c["evidence"]
+        assert (c["reason"] is None) == c["counted"]
+    counted = [c["effect"] for c in table if c["counted"]]
+    assert counted and counted == [f["effect"] for f in doc["findings"]]
+    assert doc["findings"][0]["effect"] == "stribeck"
+    # a candidate with ΔBIC above the threshold says so
+    weak = [c for c in table if c["tested"] and c["delta_bic"] >= -10]
+    assert all(c["reason"].startswith(f"ΔBIC {c['delta_bic']:.1f} is not below -10") for c in weak)
+
+
+def test_explain_json_steps_carry_their_candidate_tables(log_path):
+    doc = json.loads(
+        run(explain, [log_path, "--model", "coulomb", "--max-steps", "2", "--json"]).stdout
+    )
+    steps = doc["steps"]
+    assert [s["added"] for s in steps] == [None, "stribeck", "viscous"]
+    for before, after in zip(steps, steps[1:]):
+        row = next(c for c in before["candidates"] if c["effect"] == after["added"])
+        assert row["counted"] and row["evidence"] == after["evidence"]
+        assert row["delta_bic"] == after["delta_bic"]
+        assert before["verdict"] == f"missing: {after['added']}"
+    assert steps[-1]["verdict"] == doc["verdict"] == "adequate"
+    assert steps[-1]["candidates"] and not any(c["counted"] for c in steps[-1]["candidates"])
+
+
 @pytest.mark.parametrize(
     "args, needle",
     [
