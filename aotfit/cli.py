@@ -16,7 +16,13 @@ import click
 
 from aotfit import __version__
 from aotfit.cli_common import db_label as _label
-from aotfit.cli_common import log_descriptions, log_options, read_inputs
+from aotfit.cli_common import (
+    bound_option,
+    fit_bounds,
+    log_descriptions,
+    log_options,
+    read_inputs,
+)
 from aotfit.jsonout import dumps as _dump
 
 
@@ -71,6 +77,7 @@ def main() -> None:
 @click.option("--no-db", is_flag=True, help="Do not store the fit.")
 @click.option("--out", type=click.Path(dir_okay=False), help="Also write the JSON result here.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@bound_option
 @log_options
 def fit(
     logs,
@@ -82,6 +89,7 @@ def fit(
     no_db,
     out,
     as_json,
+    bound_texts,
     terms_file,
     log_opts,
 ):
@@ -98,7 +106,13 @@ def fit(
     read = read_inputs(logs, terms_file, log_opts)
     model = model or parse_spec(spec)
     result = run_fit(
-        model, read, method=method, seed=seed, stages=stages, progress=_show_progress(as_json)
+        model,
+        read,
+        method=method,
+        seed=seed,
+        stages=stages,
+        progress=_show_progress(as_json),
+        bounds=fit_bounds(bound_texts, log_opts, read),
     )
     doc = result.to_dict()
     doc.setdefault("level_kind", getattr(result, "level_kind", "coefficient"))
@@ -131,6 +145,7 @@ def fit(
             "restarts",
             "agree",
             "sign",
+            "at_bound",
         )
         click.echo(_dump({k: doc_out[k] for k in keys}))
     else:

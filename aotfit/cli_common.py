@@ -80,6 +80,40 @@ def log_options(f):
     return g
 
 
+def bound_option(f):
+    """``--bound NAME=LOW:HIGH`` (repeatable), for every command that fits; the command
+    receives the texts as ``bound_texts`` and turns them into bounds with
+    :func:`fit_bounds` once the logs are read."""
+    return click.option(
+        "--bound",
+        "bound_texts",
+        multiple=True,
+        metavar="NAME=LOW:HIGH",
+        help="Bounds of a fitted parameter, replacing its own (aotfit models), e.g. "
+        "--bound mu_c=0.001:4 for an elastomer; units allowed (v_s=0.01mm/s:50mm/s); "
+        "repeatable, wins over the profile's [bounds].",
+    )(f)
+
+
+def fit_bounds(bound_texts, log_opts, logs):
+    """The user bounds of a fit: the profile's ``[bounds]``, then ``--bound`` (which wins),
+    in the units of the logs' fit target (:mod:`aotfit.identify.bounds`)."""
+    from aotfit.data import target_of
+    from aotfit.identify.bounds import parse_bound
+
+    target = target_of(logs[0]) if logs else "force"
+    out = {}
+    profile = getattr(log_opts, "profile", None)
+    for name, value in (profile.bounds.items() if profile is not None else ()):
+        where = f"{profile.path}: key 'bounds.{name}'"
+        key, lo, hi = parse_bound(f"{name}={value}", target, where=where)
+        out[key] = (lo, hi)
+    for text in bound_texts:
+        key, lo, hi = parse_bound(text, target)
+        out[key] = (lo, hi)
+    return out
+
+
 def read_inputs(paths, terms_file, log_opts):
     """Register user terms, then read the logs (the order matters for specs naming them).
 

@@ -10,11 +10,19 @@ the ``aotfit`` group.
 from __future__ import annotations
 
 import functools
+import shlex
 import sys
 
 import click
 
-from aotfit.cli_common import db_label, log_descriptions, log_options, read_inputs
+from aotfit.cli_common import (
+    bound_option,
+    db_label,
+    fit_bounds,
+    log_descriptions,
+    log_options,
+    read_inputs,
+)
 from aotfit.jsonout import dumps as _dump
 
 
@@ -58,6 +66,7 @@ def _common(f):
         "--stages", is_flag=True, help="Fit per-stage steady means of tribometer logs."
     )(f)
     f = log_options(f)
+    f = bound_option(f)
     f = click.argument("logs", nargs=-1, required=True, type=click.Path(dir_okay=False))(f)
     return f
 
@@ -113,14 +122,21 @@ def _command_line(logs, spec: str, extra: str = "") -> str:
 )
 @_input_errors
 def compare(
-    logs, specs, terms_file, stages, seed, log_opts, as_json, report_path, png_dir
+    logs, specs, bound_texts, terms_file, stages, seed, log_opts, as_json, report_path, png_dir
 ):
     """Fit every --model on the same LOGs and print one comparison table."""
     from aotfit import diagnose as dg
     from aotfit.report import format_comparison
 
     data = read_inputs(logs, terms_file, log_opts)
-    result = dg.compare(list(specs), data, stages=stages, seed=seed, progress=_progress(as_json))
+    result = dg.compare(
+        list(specs),
+        data,
+        stages=stages,
+        seed=seed,
+        progress=_progress(as_json),
+        bounds=fit_bounds(bound_texts, log_opts, data),
+    )
     click.echo(_dump(result.to_dict()) if as_json else format_comparison(result))
     _outputs(result, report_path, png_dir, as_json)
 
@@ -141,6 +157,7 @@ def diagnose(
     spec,
     apply,
     db_path,
+    bound_texts,
     terms_file,
     stages,
     seed,
@@ -156,8 +173,15 @@ def diagnose(
     if db_path and not apply:
         raise click.UsageError("--db stores the refit of --apply: give --apply too")
     data = read_inputs(logs, terms_file, log_opts)
+    bounds = fit_bounds(bound_texts, log_opts, data)
     result = dg.diagnose(
-        spec, data, stages=stages, seed=seed, apply=apply, progress=_progress(as_json)
+        spec,
+        data,
+        stages=stages,
+        seed=seed,
+        apply=apply,
+        progress=_progress(as_json),
+        bounds=bounds,
     )
     stored = _store_applied(result, data, db_path) if apply and db_path else None
     if as_json:
@@ -169,6 +193,7 @@ def diagnose(
         if stored is not None:
             click.echo(f"stored the refit as fit {stored} in {db_label(db_path)}")
         opts = (" --stages" if stages else "") + (f" --terms {terms_file}" if terms_file else "")
+        opts += "".join(f" --bound {shlex.quote(t)}" for t in bound_texts)
         click.echo(
             format_diagnosis(result, next_command=_command_line(logs, result.suggested_model, opts))
         )
@@ -190,6 +215,7 @@ def explain(
     logs,
     spec,
     max_steps,
+    bound_texts,
     terms_file,
     stages,
     seed,
@@ -212,6 +238,7 @@ def explain(
         seed=seed,
         progress=_progress(as_json),
         on_step=on_step,
+        bounds=fit_bounds(bound_texts, log_opts, data),
     )
     if as_json:
         click.echo(_dump(result.to_dict()))

@@ -6,8 +6,12 @@ The *target* of a fit is one of
     the friction force [N], when every log carries a force and a normal force
     (a column, or ``normal_load`` metadata); the parameters are coefficients;
 ``coefficient``
-    the friction coefficient [-] (curve logs, coefficient-only tribometer logs);
-    the model sees N = 1;
+    the friction coefficient [-] (curve logs, coefficient-only tribometer logs).
+    When every log also carries its normal force (a ``normal_force`` column, or
+    ``normal_load``), the model sees it and predicts F/N (``Series.per_normal``): a
+    load sweep tested for ``load_exponent`` as μ = mu·(N/N_ref)^(β−1), the
+    residuals still in μ; without a load the model sees N = 1 (the same μ
+    whenever ``load_exponent`` is absent);
 ``force_level``
     the friction force [N] of logs that carry no normal force at all (a band-brake
     damper, a robot joint, a rig without a load cell). The model sees N = 1, so
@@ -52,7 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aotfit.errors import FitInputError
-from aotfit.logs import Log
+from aotfit.logs import CANONICAL_COLUMNS, Log
 from aotfit.models import Series
 
 
@@ -70,6 +74,8 @@ class FitData:
     block: np.ndarray  # cross-validation block id per sample
     logs: tuple[Log, ...]
     inner_block: np.ndarray | None = None  # blocks within the logs (never whole logs)
+    #: per log: the columns it carries that this fit does not use -> why (see unused_columns)
+    unused: tuple[dict[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         if self.inner_block is None:
@@ -104,6 +110,7 @@ class FitData:
             self.block[mask],
             self.logs,
             self.inner_block[mask],
+            self.unused,
         )
 
     def decimate(self, max_samples: int) -> "FitData":
@@ -201,11 +208,54 @@ def time_since_reversal(t: np.ndarray, v: np.ndarray, starts: np.ndarray) -> np.
     return out
 
 
-def _stage_means(log: Log, target: str) -> dict[str, np.ndarray]:
+def unused_columns(log: Log, target: str, per_normal: bool) -> dict[str, str]:
+    """The columns of ``log`` a fit with this target does not use, each with the reason.
+
+    Used: the velocity (and the position or displacement it was derived from; a shaker's
+    displacement, which the report's loops draw), ``time``, ``stage``, the friction the
+    target takes (``friction_force``, or ``friction_coefficient`` for a coefficient
+    target), the normal force where the model sees it, and a curve's
+    ``friction_coefficient_std`` and ``n`` (its weights). Everything else a log carries
+    is named, so that no column is dropped without a word.
+    """
+    used = {"velocity", "time", "stage"}
+    if log.kind == "shaker":
+        used.add("displacement")
+    elif log.velocity_derived:
+        used.add("position")
+    used.add("friction_coefficient" if target == "coefficient" else "friction_force")
+    if target == "force" or per_normal:
+        used.add("normal_force")
+    if log.kind == "curve" and "friction_coefficient_std" in log.columns:
+        used |= {"friction_coefficient_std", "n"}
+    out = {}
+    for name in log.columns:
+        if name in used:
+            continue
+        if name not in CANONICAL_COLUMNS:
+            out[name] = "no canonical name: map it with --column or a profile if it is one"
+        elif name == "normal_force":
+            out[name] = "the other logs of the fit carry no normal force"
+        elif name in ("friction_force", "friction_coefficient"):
+            kept = "friction_coefficient" if target == "coefficient" else "friction_force"
+            out[name] = f"the fit takes {kept}"
+        elif name in ("position", "displacement"):
+            out[name] = "the log has a velocity column"
+        else:
+            out[name] = f"not used by a fit of {log.kind} logs"
+    return out
+
+
+def _known_load(logs: list[Log], target: str) -> bool:
+    """Coefficient logs that all carry a normal force: the model sees it (per_normal)."""
+    return target == "coefficient" and all(lg.normal is not None for lg in logs)
+
+
+def _stage_means(log: Log, target: str, per_normal: bool = False) -> dict[str, np.ndarray]:
     if log.kind != "tribometer" or log.stage is None:
         raise FitInputError(f"{log.path}: --stages needs a tribometer log with a stage column")
     y_all = log.mu if target == "coefficient" else log.friction
-    normal = log.normal if target == "force" else np.ones(log.n_rows)
+    normal = log.normal if target == "force" or per_normal else np.ones(log.n_rows)
     starts = np.array([0, log.n_rows])
     tsr = time_since_reversal(log.t, log.v, starts)
     out = {k: [] for k in ("v", "y", "normal", "sem", "stage", "t")}
@@ -245,6 +295,7 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
     if not logs:
         raise FitInputError("no logs to fit")
     target = _target_of(logs)
+    per_normal = _known_load(logs, target)
     steady = stages or all(lg.kind == "curve" for lg in logs)
     if any(lg.kind == "curve" for lg in logs) and not steady:
         raise FitInputError(
@@ -255,7 +306,7 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
     whole_log_blocks = len(logs) >= 3
     for i, lg in enumerate(logs):
         if stages and lg.kind == "tribometer":
-            m = _stage_means(lg, target)
+            m = _stage_means(lg, target, per_normal)
             segs.append((m["t"], m["v"], m["normal"]))
             ys.append(m["y"])
             sem = m["sem"]
@@ -264,7 +315,8 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
             b = np.round(m["stage"]).astype(np.int64)
         elif lg.kind == "curve":
             mu = lg.mu
-            segs.append((np.arange(lg.n_rows, dtype=float), lg.v, np.ones(lg.n_rows)))
+            normal = lg.normal if per_normal else np.ones(lg.n_rows)
+            segs.append((np.arange(lg.n_rows, dtype=float), lg.v, normal))
             ys.append(mu)
             std = lg.columns.get("friction_coefficient_std")
             cnt = lg.columns.get("n")
@@ -276,7 +328,7 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
             stg.append(np.zeros(lg.n_rows))
             b = np.arange(lg.n_rows, dtype=np.int64)
         else:
-            normal = lg.normal if target == "force" else np.ones(lg.n_rows)
+            normal = lg.normal if target == "force" or per_normal else np.ones(lg.n_rows)
             segs.append((lg.t, lg.v, normal))
             ys.append(lg.mu if target == "coefficient" else lg.friction)
             ws.append(np.ones(lg.n_rows))
@@ -290,7 +342,7 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
         blk.append(np.full(n_i, i, dtype=np.int64) if whole_log_blocks else inner[-1])
     w = np.concatenate(ws)
     w = w / np.mean(w)
-    series = Series.from_segments(segs, steady=steady)
+    series = Series.from_segments(segs, steady=steady, per_normal=per_normal)
     y = np.concatenate(ys).astype(float)
     if not steady:
         series = series.with_start_forces(y)
@@ -305,4 +357,5 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
         np.concatenate(blk),
         tuple(logs),
         np.concatenate(inner),
+        tuple(unused_columns(lg, target, per_normal) for lg in logs),
     )

@@ -50,6 +50,8 @@ def format_fit(doc: dict) -> str:
             lines.append(
                 f"  {lg.get('path')}  [{lg.get('kind')}, {combo}, {lg.get('n_rows', '?')} rows]"
             )
+            if lg.get("unused_columns"):
+                lines.append(f"    not used: {', '.join(lg['unused_columns'])}")
     lines.append("parameters:")
     width = max((len(n) for n in doc["params"]), default=4)
     for name, p in doc["params"].items():

@@ -202,6 +202,40 @@ def curve(
     return Log.from_arrays("curve", columns, meta=md)
 
 
+def load_sweep(
+    *,
+    loads_N: tuple[float, float] = (0.01, 3.0),
+    n_loads: int = 16,
+    repeats: int = 2,
+    mu_high: float = 1.2,
+    exponent: float = -0.22,
+    mu_max: float = 2.8,
+    speed_mm_s: float = 1.0,
+    noise: float = 0.1,
+    seed: int = 0,
+    meta: Mapping[str, object] | None = None,
+) -> Log:
+    """A tribometer load sweep as a curve log: μ against the normal force at one speed.
+
+    μ(N) = min(mu_max, mu_high·(N/N_high)^exponent)·(1 + noise·ε), ε standard normal, at
+    ``n_loads`` loads spaced evenly in log N over ``loads_N`` (N_high the largest),
+    ``repeats`` rows each. With the defaults, an elastomer on a polymer: μ 1.2 at 3 N,
+    rising as N^−0.22 towards light loads, where adhesion holds it at 2.8 (below
+    0.064 N); ``noise`` is the relative scatter of one row.
+    """
+    rng = np.random.default_rng(seed)
+    loads = np.repeat(np.geomspace(loads_N[0], loads_N[1], n_loads), repeats)
+    mu = np.minimum(mu_max, mu_high * (loads / loads_N[1]) ** exponent)
+    columns = {
+        "velocity": np.full_like(loads, speed_mm_s * 1e-3),
+        "normal_force": loads,
+        "friction_coefficient": mu * (1.0 + noise * rng.standard_normal(loads.size)),
+    }
+    md = {"kind": "curve"}
+    md.update(meta or {})
+    return Log.from_arrays("curve", columns, meta=md)
+
+
 def write(log: Log, path: str | Path, **kwargs) -> Path:
     """Write a log as CSV (see :func:`aotfit.logs.format_log` for the options)."""
     path = Path(path)

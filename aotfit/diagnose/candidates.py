@@ -32,7 +32,7 @@ from aotfit.models import Model, all_terms, parse_spec
 def load_varies(data: FitData) -> bool:
     """The normal load varies between logs/stages (> 5 %) or within them (> 10 %)."""
     normal = np.abs(data.series.normal)
-    if data.target != "force" or normal.size == 0:
+    if not _load_known(data) or normal.size == 0:
         return False
     keys = data.log_index * 100000 + np.round(data.stage).astype(np.int64)
     meds = np.array([np.median(normal[keys == k]) for k in np.unique(keys)])
@@ -40,6 +40,11 @@ def load_varies(data: FitData) -> bool:
     spread_between = (meds.max() - meds.min()) / ref
     q05, q95 = np.quantile(normal, [0.05, 0.95])
     return bool(spread_between > 0.05 or (q95 - q05) / ref > 0.1)
+
+
+def _load_known(data: FitData) -> bool:
+    """The model sees the normal force: a force target, or coefficients with their load."""
+    return data.target == "force" or bool(getattr(data.series, "per_normal", False))
 
 
 def _reverses(v: np.ndarray) -> bool:
@@ -54,7 +59,7 @@ def needs_met(needs: str, data: FitData) -> str | None:
     if needs == "time" and (data.mode == "curve" or np.ptp(s.t) <= 0):
         return "the data carry no test time"
     if needs == "varying_load" and not load_varies(data):
-        if data.target == "force_level":
+        if not _load_known(data):
             return "no normal force is known"
         return "the normal load does not vary across or within the logs"
     if needs == "transients" and s.steady:
@@ -89,7 +94,7 @@ def replicate_set(data: FitData) -> str | None:
     combos = {lg.combo for lg in logs if lg.combo}
     if len(combos) > 1:
         return "the logs are of different steel–fluid–rock combinations, not replicates"
-    if data.target == "force":
+    if _load_known(data):
         normal = np.abs(data.series.normal)
         meds = np.array([np.median(normal[data.log_index == i]) for i in range(data.n_logs)])
         ref = float(np.median(meds)) or 1.0

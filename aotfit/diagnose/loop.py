@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -33,6 +33,7 @@ CV_MARGIN = 0.02
 METRIC_KEYS = ("rmse", "nrmse", "aic", "bic", "cv_rmse")
 
 Progress = Callable[[str], None] | None
+Bounds = Mapping[str, tuple[float, float]] | None
 
 
 def _say(progress: Progress, msg: str) -> None:
@@ -61,21 +62,26 @@ def compare(
     stages: bool = False,
     seed: int = 0,
     progress: Progress = None,
+    bounds: Bounds = None,
 ) -> Comparison:
-    """Fit every model on the same data with the same settings; rank by BIC."""
+    """Fit every model on the same data with the same settings; rank by BIC.
+
+    ``bounds``: user bounds, name -> (lower, upper), for every model (``--bound``).
+    """
     data = _data(logs, stages)
-    specs = []
+    specs: list[Model] = []
     for m in models:
-        spec = parse_spec(m).spec
-        if spec not in specs:
+        spec = parse_spec(m).with_bounds(bounds)
+        if spec.spec not in [s.spec for s in specs]:
             specs.append(spec)
     scores = []
-    for spec in specs:
+    for model in specs:
+        spec = model.spec
         _say(progress, f"fitting {spec}")
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
-            res = fit(spec, data, seed=seed)
-            cv = cv_rmse(spec, data, res.values, seed=seed)
+            res = fit(model, data, seed=seed)
+            cv = cv_rmse(model, data, res.values, seed=seed)
         warns = tuple(res.warnings) + tuple(_numerical(caught))
         scores.append(
             ModelScore(spec, len(res.values), _metrics(res, cv), _params(res), warns, res)
@@ -192,23 +198,30 @@ def diagnose(
     base: FitResult | None = None,
     base_cv: float | None = None,
     progress: Progress = None,
+    bounds: Bounds = None,
 ) -> Diagnosis:
     """Where ``model`` fails on ``logs``, which effect is missing, and what to fit next.
 
     With several logs, the replicate scatter is tested first (a level per log,
     cross-validated within the logs); when it counts, it stays in the model
     while the other candidates are tested, and it is reported as a nuisance.
+
+    The verdict is ``missing: TERM`` for the top finding; with none, ``adequate``
+    unless a parameter of the fitted model sits at a bound: then ``at a bound: …``,
+    naming each such parameter, its bound and the ``--bound`` that widens it
+    (``bounds``: user bounds, name -> (lower, upper), :mod:`aotfit.identify.bounds`).
+    A model held by its bounds fits the data only as well as the bound lets it.
     """
     with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
         warnings.simplefilter("always")
-        diag = _diagnose(model, logs, stages, seed, apply, base, base_cv, progress)
+        diag = _diagnose(model, logs, stages, seed, apply, base, base_cv, progress, bounds)
     extra = tuple(w for w in _numerical(caught) if w not in diag.warnings)
     return Diagnosis(**{**diag.__dict__, "warnings": diag.warnings + extra})
 
 
-def _diagnose(model, logs, stages, seed, apply, base, base_cv, progress) -> Diagnosis:
+def _diagnose(model, logs, stages, seed, apply, base, base_cv, progress, bounds) -> Diagnosis:
     data = _data(logs, stages)
-    model = parse_spec(model).bound(data.n_logs)
+    model = parse_spec(model).bound(data.n_logs).with_bounds(bounds)
     if base is None or base.model != model.spec:
         _say(progress, f"fitting {model.spec}")
         base = fit(model, data, seed=seed)
@@ -236,7 +249,7 @@ def _diagnose(model, logs, stages, seed, apply, base, base_cv, progress) -> Diag
         )
     tested.sort(key=lambda f: f.delta_bic)
     findings = tuple(f for f in tested if f.counts)
-    verdict = f"missing: {findings[0].effect}" if findings else "adequate"
+    verdict = verdict_of(findings, base)
     applied = findings[0].fit if (apply and findings) else None
     return Diagnosis(
         model.spec,
@@ -251,7 +264,19 @@ def _diagnose(model, logs, stages, seed, apply, base, base_cv, progress) -> Diag
         applied,
         tuple(nuisance),
         tuple(base.warnings),
+        tuple(base.at_bound),
     )
+
+
+def verdict_of(findings: Sequence[Finding], base: FitResult) -> str:
+    """``missing: TERM``, else ``at a bound: …`` (see :func:`diagnose`), else ``adequate``."""
+    if findings:
+        return f"missing: {findings[0].effect}"
+    if base.at_bound:
+        return "at a bound: " + "; ".join(
+            f"{h['text']} (refit with {h['suggestion']})" for h in base.at_bound
+        )
+    return "adequate"
 
 
 def explain(
@@ -263,10 +288,13 @@ def explain(
     seed: int = 0,
     progress: Progress = None,
     on_step: Callable[[Step], None] | None = None,
+    bounds: Bounds = None,
 ) -> Explanation:
-    """Diagnose, add the top finding, refit; repeat until adequate or ``max_steps`` terms added."""
+    """Diagnose, add the top finding, refit; repeat until no candidate counts or
+    ``max_steps`` terms were added. The verdict is the last diagnosis' (``adequate``,
+    ``missing: …`` or ``at a bound: …``)."""
     data = _data(logs, stages)
-    diag = diagnose(model, data, seed=seed, progress=progress)
+    diag = diagnose(model, data, seed=seed, progress=progress, bounds=bounds)
     steps = [
         Step(
             diag.model,
@@ -283,7 +311,7 @@ def explain(
     if on_step:
         on_step(steps[-1])
     diags = [diag]
-    while not diag.adequate and len(steps) <= max_steps:
+    while diag.findings and len(steps) <= max_steps:
         top = diag.top
         assert top is not None and top.fit is not None
         for nz in diag.nuisance:  # the scatter enters the model with the first finding
@@ -307,6 +335,7 @@ def explain(
             base=top.fit,
             base_cv=top.cv_rmse_after,
             progress=progress,
+            bounds=bounds,
         )
         diags.append(diag)
         steps.append(

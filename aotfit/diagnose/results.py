@@ -152,6 +152,7 @@ class Diagnosis:
     applied: FitResult | None = field(default=None, repr=False, compare=False)
     nuisance: tuple[Finding, ...] = ()
     warnings: tuple[str, ...] = ()
+    at_bound: tuple[dict, ...] = ()  # the model's parameters at a bound (FitResult.at_bound)
 
     @property
     def adequate(self) -> bool:
@@ -186,6 +187,7 @@ class Diagnosis:
             "candidates": self.candidates(),
             "nuisance": [f.to_dict() for f in self.nuisance],
             "verdict": self.verdict,
+            "at_bound": [dict(h) for h in self.at_bound],
             "suggested_model": self.suggested_model,
             "warnings": list(self.warnings),
             "sign": dict(self.base.sign) if self.base is not None else {},

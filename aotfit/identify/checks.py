@@ -11,6 +11,50 @@ import numpy as np
 from aotfit.identify.space import SearchSpace
 
 
+def at_bounds(space: SearchSpace, x: np.ndarray, target: str) -> list[dict[str, Any]]:
+    """The parameters that ended at a hard bound, with the ``--bound`` that widens it.
+
+    "At a bound" means within 0.1 % of the *search box* (the span the data make
+    sense of: for c_v or f0 far narrower than the hard bounds) of a hard bound. A
+    parameter exactly at a lower bound of 0 is a term switched off (c_v = 0), not a
+    parameter held by its bound, and is not listed. Each entry: ``param``, ``value``,
+    ``side`` ("lower" | "upper"), ``bound``, ``unit``, ``suggestion``
+    (:func:`aotfit.identify.bounds.suggest`) and ``text`` (the warning's sentence).
+    """
+    from aotfit.identify.bounds import suggest
+
+    out = []
+    for i, p in enumerate(space.specs):
+        unit = p.unit_for(target)
+        u = "" if unit == "-" else f" {unit}"
+        lower, upper = float(space.lower[i]), float(space.upper[i])
+        if p.log:
+            span = math.log10(space.box_hi[i]) - math.log10(space.box_lo[i])
+            pos = math.log10(max(x[i], 1e-300))
+            lo, hi = math.log10(lower), math.log10(upper)
+        else:
+            span, pos, lo, hi = space.box_hi[i] - space.box_lo[i], x[i], lower, upper
+        side = None
+        if abs(pos - lo) <= 1e-3 * span and (lower != 0.0 or x[i] > 0.0):
+            side, bound = "lower", lower
+        elif abs(pos - hi) <= 1e-3 * span:
+            side, bound = "upper", upper
+        if side is None:
+            continue
+        out.append(
+            {
+                "param": p.name,
+                "value": float(x[i]),
+                "side": side,
+                "bound": bound,
+                "unit": unit,
+                "suggestion": suggest(p.name, lower, upper, side, p.log),
+                "text": f"{p.name} = {x[i]:.4g}{u} is at its {side} bound {bound:g}",
+            }
+        )
+    return out
+
+
 def parameter_warnings(
     space: SearchSpace,
     x: np.ndarray,
@@ -18,28 +62,12 @@ def parameter_warnings(
     corr: np.ndarray | None,
     target: str,
 ) -> list[str]:
-    """At-bound, identifiability and correlation warnings.
-
-    "At a bound" means within 0.1 % of the *search box* (the span the data make
-    sense of: for c_v or f0 far narrower than the hard bounds) of a hard bound.
-    """
+    """At-bound (:func:`at_bounds`), identifiability and correlation warnings."""
     out = []
+    hits = {h["param"]: h["text"] for h in at_bounds(space, x, target)}
     for i, p in enumerate(space.specs):
-        unit = p.unit_for(target)
-        u = "" if unit == "-" else f" {unit}"
-        lower, upper = space.lower[i], space.upper[i]
-        if p.log:
-            span = math.log10(space.box_hi[i]) - math.log10(space.box_lo[i])
-            pos = math.log10(max(x[i], 1e-300))
-            lo, hi = math.log10(lower), math.log10(upper)
-        else:
-            span, pos, lo, hi = space.box_hi[i] - space.box_lo[i], x[i], lower, upper
-        if abs(pos - lo) <= 1e-3 * span and lower != 0.0:
-            out.append(f"{p.name} = {x[i]:.4g}{u} is at its lower bound {lower:g}")
-        elif abs(pos - lo) <= 1e-3 * span and x[i] > 0.0:
-            out.append(f"{p.name} = {x[i]:.4g}{u} is at its lower bound 0")
-        elif abs(pos - hi) <= 1e-3 * span:
-            out.append(f"{p.name} = {x[i]:.4g}{u} is at its upper bound {upper:g}")
+        if p.name in hits:
+            out.append(hits[p.name])
         se = stderr[i]
         if se is None or not math.isfinite(se):
             out.append(f"{p.name} is not identifiable from this data (no finite standard error)")

@@ -37,6 +37,7 @@ import numpy as np
 from aotfit.data import FitData, prepare
 from aotfit.errors import FitInputError
 from aotfit.identify.checks import (
+    at_bounds,
     parameter_warnings,
     provenance_warnings,
     sign_summary,
@@ -88,6 +89,8 @@ def guess(space: SearchSpace, data: FitData) -> np.ndarray:
     """A data-based start: the defaults, with the friction level from the data."""
     values = space.defaults()
     normal = np.abs(data.series.normal)
+    if data.series.per_normal:  # coefficients already
+        normal = np.ones_like(normal)
     ok = normal > 0
     mu = float(np.median(np.abs(data.y[ok]) / normal[ok])) if np.any(ok) else 0.3
     x = space.vector(values)
@@ -181,6 +184,17 @@ def _replicate_params(model, x, cov, stderr, target) -> dict[str, ParamValue]:
     return {f"rep_{model.n_groups}": ParamValue(value, se, "-", vary=False)}
 
 
+def unused_warnings(data: FitData) -> list[str]:
+    """One sentence per log that carries columns this fit does not use (none dropped
+    without a word; :func:`aotfit.data.unused_columns`)."""
+    out = []
+    for lg, unused in zip(data.logs, data.unused):
+        if unused:
+            listed = "; ".join(f"{name} ({why})" for name, why in unused.items())
+            out.append(f"{lg.path}: column{'s' * (len(unused) > 1)} read but not used: {listed}")
+    return out
+
+
 def fit(
     model: str | Model,
     logs,
@@ -197,6 +211,7 @@ def fit(
     max_rounds: int = 3,
     n_local: int = 3,
     progress: bool = False,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
 ) -> FitResult:
     """Identify the parameters of ``model`` from ``logs``.
 
@@ -218,6 +233,9 @@ def fit(
         refinements before the polish on all samples (see the module docstring).
     max_rounds, n_local : the restart budget (see the module docstring).
     progress : show a progress bar (stderr).
+    bounds : user bounds, name -> (lower, upper) in the fit's units, replacing the
+        terms' own (:mod:`aotfit.identify.bounds`); a Model may carry them already
+        (:meth:`aotfit.models.Model.with_bounds`).
 
     Returns
     -------
@@ -227,7 +245,7 @@ def fit(
     if method not in METHODS:
         raise FitInputError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     data = logs if isinstance(logs, FitData) else prepare(list(logs), stages=stages)
-    model = parse_spec(model).bound(data.n_logs)
+    model = parse_spec(model).bound(data.n_logs).with_bounds(bounds)
     space = SearchSpace(model, data)
     n_particles = pso_particles or 10 + 5 * model.k
     max_nfev = lsq_max_nfev or 200 * (model.k + 1)
@@ -290,7 +308,7 @@ def fit(
     }
     params.update(_replicate_params(model, x, cov, stderr, target))
     checked = stderr if "lsq" in method else [0.0] * model.k
-    warns = provenance_warnings(data.logs, target)
+    warns = provenance_warnings(data.logs, target) + unused_warnings(data)
     warns += parameter_warnings(space, x, checked, corr if "lsq" in method else None, target)
     if method == "pso+lsq" and agree < 2:
         warns.append(
@@ -317,7 +335,10 @@ def fit(
         elapsed_s=time.perf_counter() - t0,
         target=target,
         mode=data.mode,
-        logs=tuple(lg.describe() for lg in data.logs),
+        logs=tuple(
+            {**lg.describe(), "unused_columns": dict(unused)}
+            for lg, unused in zip(data.logs, data.unused or ({},) * data.n_logs)
+        ),
         constants={
             "v_eps": data.series.v_eps,
             "n_ref": data.series.n_ref,
@@ -334,10 +355,12 @@ def fit(
             "n_local": n_local,
             "rounds": rounds,
             "residual_lag1_autocorrelation": rho,
+            "bounds": {k: list(v) for k, v in model.user_bounds.items()},
         },
         restarts=restarts,
         agree=agree,
         sign=sign_summary(data.logs),
+        at_bound=tuple(at_bounds(space, x, target)),
     )
 
 

@@ -44,6 +44,10 @@ class FitResult:
         combination and the reader's ``provenance`` (rig profile, columns as mapped,
         sign decision, where the normal force came from) and ``warnings``, so that a
         stored fit says how its data were interpreted.
+    at_bound : the parameters that ended at a hard bound
+        (:func:`aotfit.identify.checks.at_bounds`: param, value, side, bound, unit, the
+        ``--bound`` suggestion and the warning's text). ``options["bounds"]`` holds the
+        user bounds the fit ran with.
     """
 
     model: str
@@ -67,6 +71,7 @@ class FitResult:
     restarts: int = 1
     agree: int = 1
     sign: Mapping[str, Any] = field(default_factory=dict)
+    at_bound: tuple[dict, ...] = ()
 
     @property
     def level_kind(self) -> str:
@@ -109,6 +114,7 @@ class FitResult:
             "agree": self.agree,
             "sign": dict(self.sign),
             "options": dict(self.options),
+            "at_bound": [dict(h) for h in self.at_bound],
         }
 
 

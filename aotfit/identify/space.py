@@ -50,8 +50,9 @@ class SearchSpace:
         upper = np.array([p.upper for p in self.specs], dtype=float)
         default = np.array([p.default for p in self.specs], dtype=float)
         self.scale = force_scale(data) if data.target == "force_level" else 1.0
-        if data.target == "force_level":
-            lvl = np.array([p.level_scaled for p in self.specs], dtype=bool)
+        if data.target == "force_level":  # user bounds are in the fit's units (N) already
+            user = model.user_bounds
+            lvl = np.array([p.level_scaled and p.name not in user for p in self.specs], dtype=bool)
             lower[lvl] *= self.scale
             upper[lvl] *= self.scale
             default[lvl] *= self.scale

@@ -20,6 +20,9 @@ A lab writes one per rig, once::
     normal_load = "5 N"            # quantities as strings with their unit
     steel = "52100"
 
+    [bounds]                       # fit bounds for this rig's materials, as --bound
+    mu_c = "0.001:4"               # NAME = "LOW:HIGH" (an elastomer: μ up to ~3)
+
 :func:`load_profile` reads and checks it; every problem raises
 :class:`aotfit.errors.ProfileError` naming the file, the key and what was expected.
 """
@@ -50,6 +53,7 @@ _KEYS = (
     "columns",
     "units",
     "meta",
+    "bounds",
 )
 
 
@@ -80,6 +84,9 @@ class Profile:
         SI floats: ``normal_load`` in N, ...); the log's own lines win.
     description : str or None
         Free text.
+    bounds : Mapping[str, str]
+        Fit bounds for the rig's materials, parameter name -> ``"LOW:HIGH"`` (as
+        ``--bound NAME=LOW:HIGH``, which wins over them).
     """
 
     path: str
@@ -92,6 +99,7 @@ class Profile:
     units: Mapping[str, str] = field(default_factory=_FrozenDict)
     meta: Mapping[str, Any] = field(default_factory=_FrozenDict)
     description: str | None = None
+    bounds: Mapping[str, str] = field(default_factory=_FrozenDict)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-ready dict of every field."""
@@ -106,6 +114,7 @@ class Profile:
             "units": dict(self.units),
             "meta": dict(self.meta),
             "description": self.description,
+            "bounds": dict(self.bounds),
         }
 
 
@@ -157,7 +166,19 @@ def load_profile(path: str | os.PathLike[str]) -> Profile:
         units=_FrozenDict(_units(doc, label)),
         meta=_FrozenDict(_meta(doc, label)),
         description=_text(doc, "description", label),
+        bounds=_FrozenDict(_bounds(doc, label)),
     )
+
+
+def _bounds(doc: Mapping[str, Any], label: str) -> dict[str, str]:
+    """``[bounds]``: parameter name -> "LOW:HIGH" (names and units are checked when a
+    command fits, :func:`aotfit.identify.bounds.parse_bound`, as for ``--bound``)."""
+    out = {}
+    for key, value in _table(doc, "bounds", label).items():
+        if not isinstance(value, str) or value.count(":") != 1:
+            raise _fail(label, f"bounds.{key}", "a string 'LOW:HIGH', e.g. '0.001:4'", value)
+        out[str(key)] = value.strip()
+    return out
 
 
 def _fail(label: str, key: str, expected: str, got: Any) -> ProfileError:

@@ -6,6 +6,7 @@ segment's first sample, and t is the time since that sample)::
     speed  = |v_k|
     mu     = level(speed) [+ d_mu·exp(-t/tau)] [+ a·ln(speed/v*) + b·ln(v*·θ/d_c)]
     Neff   = |N_k|  or  N_ref·(|N_k|/N_ref)^beta
+    Neff   = Neff / |N_k|       (per_normal: a friction coefficient with the load known)
     d      = v/sqrt(v² + v_eps²) (static model)   or   sgn v (dynamic model)
     L      = mu·Neff·(1 + k_asym·d)·(1 + e_g)        e_g: replicate deviation of the sample's log
     F      = L·d   |   Dahl step of F over Δx_k   |   sigma0·z + sigma1·dz/dt (LuGre)
@@ -107,8 +108,20 @@ SLOTS = (
     REP,
 ) = range(len(SLOTS))
 # entries of the plan vector (P_REPL holds the number of replicate groups, 0 without the term)
-P_LEVEL, P_ASYM, P_DRIFT, P_LOAD, P_RS, P_DYN, P_VISC, P_OFFSET, P_STEADY, P_REPL = range(10)
-N_PLAN = 10
+(
+    P_LEVEL,
+    P_ASYM,
+    P_DRIFT,
+    P_LOAD,
+    P_RS,
+    P_DYN,
+    P_VISC,
+    P_OFFSET,
+    P_STEADY,
+    P_REPL,
+    P_PER_NORMAL,
+) = range(11)
+N_PLAN = 11
 LEVEL_IDS = {"coulomb": 0, "stribeck": 1}
 DYN_IDS = {"dahl": 1, "lugre": 2}
 FLAG_TERMS = {
@@ -144,6 +157,11 @@ class Series:
     group : replicate group (log index) of every sample (default: the segment index)
     f_start : start force of every segment [N] (NaN: start at the sliding level), the
         initial state of the dynamics (see the module docstring)
+    per_normal : the target is a friction coefficient and ``normal`` the known normal
+        force: the model predicts F/N, i.e. the level term's mu times
+        (N/N_ref)^(beta − 1) under ``load_exponent`` (exactly mu without it), plus the
+        additive terms per newton, as for any coefficient target. Curve logs and
+        coefficient-only tribometer logs that carry a normal force are fitted so.
     """
 
     t: np.ndarray
@@ -158,6 +176,7 @@ class Series:
     dx_after: np.ndarray | None = None
     group: np.ndarray | None = None
     f_start: np.ndarray | None = None
+    per_normal: bool = False
 
     def __post_init__(self) -> None:
         if self.dx_after is None:
@@ -186,6 +205,7 @@ class Series:
         n_ref: float | None = None,
         steady: bool = False,
         f_start=None,
+        per_normal: bool = False,
     ) -> "Series":
         """Build from ``[(t, v, normal), ...]``, one tuple per log (one segment and one
         replicate group each); ``f_start`` gives the segments' start forces."""
@@ -230,6 +250,7 @@ class Series:
             np.concatenate(dxas),
             None,
             None if f_start is None else np.asarray(f_start, dtype=float),
+            bool(per_normal),
         )
 
     def __len__(self) -> int:
@@ -294,6 +315,7 @@ class Series:
             dxa,
             self.group[idx].copy(),
             f_start,
+            self.per_normal,
         )
 
 
@@ -370,6 +392,9 @@ def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, group, f_start, cons
                 neff = load_exponent_kernel(normal[k], p[ix[BETA]], n_ref)
             else:
                 neff = abs(normal[k])
+            if plan[P_PER_NORMAL] == 1:
+                an = abs(normal[k])
+                neff = neff / an if an > 0.0 else 1.0
             if dyn == 0 and not steady:
                 d = smooth_sign(vk, v_eps)
             else:

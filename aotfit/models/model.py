@@ -17,7 +17,7 @@ from __future__ import annotations
 import importlib.util
 import re
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Mapping
 
@@ -38,10 +38,15 @@ class Model:
 
     ``n_groups`` is the number of logs a model with the ``replicate`` term is
     bound to (:meth:`bound`); it sets how many level deviations it carries.
+    ``limits`` are user bounds ``(name, lower, upper)`` that replace the terms' own
+    (:meth:`with_bounds`, ``--bound``); they travel with the model through
+    :meth:`plus` and :meth:`without`, also for a parameter a later term brings. The
+    spec string does not carry them.
     """
 
     terms: tuple[Term, ...]
     n_groups: int = 0
+    limits: tuple[tuple[str, float, float], ...] = ()
 
     # ------------------------------------------------------------------ description
     @property
@@ -56,17 +61,44 @@ class Model:
         out: list[ParamSpec] = []
         for t in self.terms:
             out += replicate_params(self.n_groups) if t.name == "replicate" else t.params
-        return tuple(out)
+        if not self.limits:
+            return tuple(out)
+        limits = {n: (lo, hi) for n, lo, hi in self.limits}
+        specs = []
+        for p in out:
+            if p.name in limits:
+                lo, hi = limits[p.name]
+                p = replace(p, lower=lo, upper=hi, default=min(max(p.default, lo), hi))
+            specs.append(p)
+        return tuple(specs)
+
+    @property
+    def user_bounds(self) -> dict[str, tuple[float, float]]:
+        """The user bounds of this model's own parameters (name -> (lower, upper))."""
+        names = {p.name for t in self.terms for p in t.params}
+        return {n: (lo, hi) for n, lo, hi in self.limits if n in names}
+
+    def with_bounds(self, bounds: Mapping[str, tuple[float, float]] | None) -> "Model":
+        """This model with user bounds (they replace earlier ones of the same names)."""
+        if not bounds:
+            return self
+        merged = {n: (lo, hi) for n, lo, hi in self.limits}
+        merged.update({str(n): (float(lo), float(hi)) for n, (lo, hi) in bounds.items()})
+        return Model(self.terms, self.n_groups, tuple((n, *merged[n]) for n in sorted(merged)))
 
     def bound(self, n_groups: int) -> "Model":
         """This model for data from ``n_groups`` logs (only the replicate term cares)."""
         if not self.has("replicate") or n_groups == self.n_groups:
             return self
-        return Model(self.terms, int(n_groups))
+        return Model(self.terms, int(n_groups), self.limits)
+
+    def _same_limits(self, other: "Model") -> "Model":
+        return Model(other.terms, other.n_groups, self.limits) if self.limits else other
 
     def without(self, name: str) -> "Model":
         """This model without the term ``name`` (coulomb stands in for a removed level)."""
-        return _build([t for t in self.terms if t.name != name]).bound(self.n_groups)
+        smaller = _build([t for t in self.terms if t.name != name]).bound(self.n_groups)
+        return self._same_limits(smaller)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -134,10 +166,10 @@ class Model:
         terms = [t for t in self.terms if not (term.role == "level" and t.role == "level")]
         if term.role == "dynamics":
             terms = [t for t in terms if t.role != "dynamics"]
-        return _build(terms + [term]).bound(self.n_groups)
+        return self._same_limits(_build(terms + [term]).bound(self.n_groups))
 
     # ------------------------------------------------------------------ evaluation
-    def _plan(self, steady: bool) -> tuple[np.ndarray, np.ndarray]:
+    def _plan(self, steady: bool, per_normal: bool = False) -> tuple[np.ndarray, np.ndarray]:
         plan = np.zeros(engine.N_PLAN, dtype=np.int64)
         plan[engine.P_LEVEL] = engine.LEVEL_IDS[self.level.name]
         dyn = self.dynamics
@@ -146,6 +178,7 @@ class Model:
             if t.name in engine.FLAG_TERMS:
                 plan[engine.FLAG_TERMS[t.name]] = 1
         plan[engine.P_STEADY] = 1 if steady else 0
+        plan[engine.P_PER_NORMAL] = 1 if per_normal else 0
         if self.has("replicate"):
             plan[engine.P_REPL] = self.n_groups
         ix = np.zeros(len(engine.SLOTS), dtype=np.int64)
@@ -165,7 +198,7 @@ class Model:
         p = self.vector(values)
         if not self.builtin:
             return reference.forward_reference(self.terms, self.as_dict(p), series)
-        plan, ix = self._plan(series.steady)
+        plan, ix = self._plan(series.steady, series.per_normal)
         out = np.empty(len(series))
         engine.forward(plan, ix, p, *series.kernel_arrays(), out)
         return out
@@ -181,7 +214,7 @@ class Model:
         P = np.ascontiguousarray(P, dtype=float)
         out = np.empty(P.shape[0])
         if self.builtin:
-            plan, ix = self._plan(series.steady)
+            plan, ix = self._plan(series.steady, series.per_normal)
             kernel = (
                 engine.sse_batch
                 if P.shape[0] * len(series) >= engine.PARALLEL_MIN_WORK

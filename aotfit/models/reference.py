@@ -66,6 +66,10 @@ def forward_reference(terms, values: dict, series: Series) -> np.ndarray:
     for tm in mods:
         if tm.stage == "normal":
             neff = tm.reference(series.normal, ctx, values)
+    if series.per_normal:  # a coefficient with the load known: F/N
+        an = np.abs(series.normal)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            neff = np.where(an > 0, neff / an, 1.0)
     level = mu * neff
     for tm in mods:
         if tm.stage == "level":

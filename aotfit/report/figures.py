@@ -157,6 +157,7 @@ def fig_stribeck(data, fits):
                 steady=True,
                 v_eps=data.series.v_eps,
                 n_ref=data.series.n_ref,
+                per_normal=data.series.per_normal,
             )
             with np.errstate(all="ignore"):
                 curves.append(np.abs(model.evaluate(values, s)) / per_n)
