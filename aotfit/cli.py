@@ -262,14 +262,31 @@ def db_show(fit_id, db_path, as_json):
     "--all", "all_fits", is_flag=True, help="Every fit, not only the latest per combination."
 )
 @click.option("--out", type=click.Path(dir_okay=False), help="Write to a file instead of stdout.")
-def db_export(db_path, fmt, combo, spec, all_fits, out):
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="Print one JSON object: format, out, number of sets, and the export itself "
+    "(its document for --format json, its text for csv) unless --out took it.",
+)
+def db_export(db_path, fmt, combo, spec, all_fits, out, as_json):
     """Export parameter sets (JSON: the file aotsim reads) or a CSV table."""
+    import json as _json
+
     with _open_existing(db_path) as d:
         text = d.export(fmt, combo=combo, model=_canon(spec), all_fits=all_fits)
     if out:
         Path(out).write_text(text if text.endswith("\n") else text + "\n", encoding="utf-8")
-        click.echo(f"wrote {out}", err=True)
-    else:
+        if not as_json:
+            click.echo(f"wrote {out}", err=True)
+    if as_json:
+        rows = text.strip().splitlines()
+        n_sets = len(_json.loads(text)["sets"]) if fmt == "json" else max(len(rows) - 1, 0)
+        doc = {"format": fmt, "out": out, "sets": n_sets}
+        if not out:
+            doc["export"] = _json.loads(text) if fmt == "json" else text
+        click.echo(_dump(doc))
+    elif not out:
         click.echo(text)
 
 

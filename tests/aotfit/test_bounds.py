@@ -65,7 +65,7 @@ def test_load_sweep_with_wide_bounds_is_fitted(sweep):
     assert d.verdict == "missing: load_exponent"
     top = d.top
     fall = 1.0 - top.rmse_after / top.rmse_before
-    assert fall > 0.4  # measured 0.69 (seed 0): the saturation below 0.064 N stays
+    assert fall > 0.4  # measured 0.64 (seed 0): the saturation below 0.064 N stays
     assert top.cv_gain > 0.4
     beta = top.fit.params["beta"]
     # a power law through a curve that saturates at light loads: shallower than −0.22

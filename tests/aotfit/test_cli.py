@@ -171,6 +171,14 @@ def test_db_list_show_export_import_round_trip(logs, tmp_path, new_target):
     assert [s["combo"] for s in only["sets"]] == ["G105/OBM/shale"]
     csv_text = _run(["db", "export", "--db", str(db), "--format", "csv"]).stdout
     assert csv_text.splitlines()[0].startswith("id,") and "mu_c" in csv_text.splitlines()[0]
+    # --json: one object that carries the export (or says where it went)
+    wrapped = json.loads(_run(["db", "export", "--db", str(db), "--json"]).stdout)
+    assert wrapped == {"format": "json", "out": None, "sets": 2, "export": doc}
+    wrapped = json.loads(_run(["db", "export", "--db", str(db), "--format", "csv", "--json"]).stdout)
+    assert wrapped["sets"] == 2 and wrapped["export"].rstrip() == csv_text.rstrip()
+    res = _run(["db", "export", "--db", str(db), "--out", str(tmp_path / "e.json"), "--json"])
+    assert json.loads(res.stdout) == {"format": "json", "out": str(tmp_path / "e.json"), "sets": 2}
+    assert json.loads((tmp_path / "e.json").read_text()) == doc
     db2 = new_target()
     imp = json.loads(_run(["db", "import", str(export), "--db", str(db2), "--json"]).stdout)
     assert len(imp["imported"]) == 2

@@ -185,7 +185,13 @@ def test_level_kind_is_stored_listed_exported_and_imported(
     assert all("level_kind" not in s for s in sets if s["model"] != "coulomb")
     with Database(new_target()) as other:
         ids = other.import_export(text)
-        assert other.get_fit(ids[-1])["level_kind"] in ("force", "coefficient")
+        imported = [other.get_fit(i) for i in ids]
+        assert len(imported) == len(sets)
+        # the force fit comes back a force fit, every other one a coefficient fit
+        assert [f["level_kind"] for f in imported] == [
+            "force" if f["model"] == "coulomb" else "coefficient" for f in imported
+        ]
+        assert sum(f["model"] == "coulomb" for f in imported) == 1
         assert other.export(all_fits=True) == text
         bad = json.loads(text)
         bad["sets"][0]["level_kind"] = "newtons"

@@ -11,6 +11,7 @@ from aotfit import synth
 from aotfit.data import prepare
 from aotfit.errors import LogFormatError
 from aotfit.identify import fit
+from aotfit.logs import Log
 from aotfit.models import parse_spec
 
 SHORT = dict(stage_duration=60.0)  # 13 stages of 60 s at 20 Hz = 15 600 rows
@@ -109,6 +110,74 @@ def test_warnings_flag_unidentifiable_and_bound_parameters():
     res = fit("stribeck", [log], seed=0)
     text = " ".join(res.warnings)
     assert "v_s" in text or "delta" in text, res.warnings
+
+
+def _one_log(v, normal, force, n=2000):
+    """A tribometer log of n samples at 100 Hz with the given velocity, load and force."""
+    t = np.arange(n) / 100.0
+    cols = {"time": t, "velocity": v, "normal_force": normal, "friction_force": force}
+    return Log.from_arrays("tribometer", cols)
+
+
+def _two_way(n=2000):
+    """1 mm/s, reversing every 2 s, at 40 N."""
+    t = np.arange(n) / 100.0
+    return 1e-3 * np.where(np.floor(t / 2.0) % 2 == 0, 1.0, -1.0), np.full(n, 40.0)
+
+
+def test_no_warning_on_a_clean_identifiable_fit(rng):
+    v, normal = _two_way()
+    log = _one_log(v, normal, 0.25 * normal * np.sign(v) + 0.05 * rng.standard_normal(v.size))
+    res = fit("coulomb", [log], seed=0)
+    assert res.warnings == ()
+    assert res.params["mu_c"].value == pytest.approx(0.25, rel=1e-3)
+
+
+def test_warning_at_a_bound_names_value_and_bound(rng):
+    v, normal = _two_way()  # mu = 2, beyond coulomb's upper bound 1.5
+    log = _one_log(v, normal, 2.0 * normal * np.sign(v) + 0.05 * rng.standard_normal(v.size))
+    res = fit("coulomb", [log], seed=0)
+    assert res.warnings == ("mu_c = 1.5 is at its upper bound 1.5",)
+    assert [h["text"] for h in res.at_bound] == list(res.warnings)
+
+
+def test_warning_strongly_correlated(rng):
+    """One direction and a load that varies by ±2 %: mu_c·N and f0 nearly collinear."""
+    n = 2000
+    normal = 40.0 * (1 + 0.02 * np.sin(np.arange(n) / 50.0))
+    force = 0.25 * normal + 0.5 + 0.02 * rng.standard_normal(n)
+    res = fit("coulomb+offset", [_one_log(np.full(n, 1e-3), normal, force)], seed=0)
+    r = float(res.correlation[0, 1])
+    assert r < -0.95
+    assert res.warnings == (f"mu_c and f0 are strongly correlated (r = {r:+.3f})",)
+    assert res.params["f0"].value == pytest.approx(0.5, abs=0.1)
+
+
+def test_warning_not_identifiable(rng):
+    """One direction at a constant load: mu_c·N and f0 are the same column."""
+    n = 2000
+    normal = np.full(n, 40.0)
+    force = 0.25 * normal + 0.5 + 0.02 * rng.standard_normal(n)
+    res = fit("coulomb+offset", [_one_log(np.full(n, 1e-3), normal, force)], seed=0)
+    assert res.warnings == (
+        "mu_c is not identifiable from this data (no finite standard error)",
+        "f0 is not identifiable from this data (no finite standard error)",
+    )
+
+
+def test_warning_poorly_identified(rng):
+    """Both directions equally long, f0 truly zero: the noise is built so that its mean
+    (the f0 estimate) is 0.3 of its standard error, whatever the random draws."""
+    v, normal = _two_way()
+    e = rng.standard_normal(v.size)
+    sigma, n = 0.05, v.size
+    e = sigma * (e - e.mean()) / e.std() + 0.3 * sigma / np.sqrt(n)
+    res = fit("coulomb+offset", [_one_log(v, normal, 0.25 * normal * np.sign(v) + e)], seed=0)
+    f0 = res.params["f0"]
+    assert f0.value == pytest.approx(0.3 * sigma / np.sqrt(n), rel=0.05)
+    assert res.warnings == (
+        f"f0 is poorly identified: stderr {f0.stderr:.3g} exceeds its value {f0.value:.3g}",
+    )
 
 
 def test_lsq_only_and_pso_only_methods():

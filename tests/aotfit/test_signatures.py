@@ -40,11 +40,15 @@ def test_where_names_the_reversal_window(rng):
     assert all(set(r.to_dict()) == {"region", "share", "rmse"} for r in regions)
 
 
-def test_where_names_the_failing_stage(tri, rng):
+@pytest.mark.parametrize("stage, speed", [(1, "0.0997"), (3, "0.995")])
+def test_where_names_the_failing_stage_first(tri, rng, stage, speed):
+    """The stage comes first, before the test-time window that holds the same samples."""
     data, pred = tri
-    extra = np.where(data.stage == 1, 1.0, 0.0) + rng.normal(0, 0.01, data.n)
+    extra = np.where(data.stage == stage, 1.0, 0.0) + rng.normal(0, 0.01, data.n)
     regions = where(data, residual_for(data, extra))
-    assert any(r.region.startswith("velocity stage 1 (") for r in regions)
+    assert regions[0].region == f"velocity stage {stage} ({speed} mm/s)"
+    assert regions[0].share > 0.999
+    assert regions[1].region.startswith("test time") and regions[1].share > 0.999
 
 
 def test_viscous_signature_reads_a_linear_rise(tri):
