@@ -241,7 +241,7 @@ def _diagnose(model, logs, stages, seed, apply, base, base_cv, progress, bounds)
     tested, skipped = [], []
     for name, reason in candidates(work_model, data):
         if reason is not None:
-            if name != "replicate":
+            if not (name == "replicate" and reason == "tested first, as a nuisance"):
                 skipped.append((name, reason))
             continue
         tested.append(

@@ -9,6 +9,7 @@ from click.testing import CliRunner
 
 from aotfit import synth
 from aotfit.cli_diagnose import COMMANDS, compare, diagnose, explain
+from aotfit.models import all_terms
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
@@ -139,7 +140,12 @@ def test_diagnose_json_carries_the_candidate_table_the_text_prints(log_path):
     assert all(keys | {"cv_rmse_after", "evidence"} <= set(c) for c in table)
     printed = _text_table(text)
     assert [c["effect"] for c in printed] == [c["effect"] for c in table]
-    assert len(table) >= 8  # every registered term but coulomb, tested or with a reason
+    # every registered term but the model's own, tested or with the reason it was not
+    assert sorted(c["effect"] for c in table) == sorted(
+        t.name for t in all_terms() if t.name != "coulomb"
+    )
+    assert {"effect": "replicate", "tested": False, "reason": "one log: no scatter between "
+            "replicates"} in printed  # fmt: skip
     for p, c in zip(printed, table):
         assert p["tested"] == c["tested"] and p["reason"] == c["reason"], c["effect"]
         if not c["tested"]:
