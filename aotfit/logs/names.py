@@ -59,6 +59,8 @@ _ALIASES: dict[str, str] = {
     "t": "time",
     "v": "velocity",
     "vel": "velocity",
+    "sliding_velocity": "velocity",
+    "sliding_speed": "velocity",
     "fn": "normal_force",
     "normal": "normal_force",
     "load": "normal_force",
