@@ -155,10 +155,19 @@ def test_diagnosis_json_has_exactly_the_documented_keys(hidden_results):
         "findings",
         "nuisance",
         "verdict",
+        "at_bound",
         "suggested_model",
         "warnings",
         "sign",
+        "candidates",
     }
+    assert doc["at_bound"] == []
+    assert all(
+        set(c)
+        == {"effect", "tested", "counted", "nuisance", "reason", "delta_bic", "rmse_after",
+            "cv_rmse_after", "cv_gain", "evidence", "signature"}  # fmt: skip
+        for c in doc["candidates"]
+    )
     assert doc["suggested_model"] == d.top.suggested_model
     assert set(doc["sign"]) == {"flipped", "positive_work_share", "logs"}
     assert set(doc["metrics"]) == {"rmse", "nrmse", "aic", "bic", "cv_rmse"}
