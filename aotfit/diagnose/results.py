@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 from aotfit.data import FitData
 from aotfit.identify import FitResult
@@ -41,6 +41,9 @@ class ModelScore:
 class Comparison:
     """Several models fitted on the same logs. ``best`` has the lowest BIC."""
 
+    #: what :mod:`aotfit.report` draws for it
+    report_kind: ClassVar[str] = "comparison"
+
     models: tuple[ModelScore, ...]
     best: str
     data: FitData = field(repr=False, compare=False)
@@ -51,6 +54,29 @@ class Comparison:
 
     def to_dict(self) -> dict[str, Any]:
         return {"models": [m.to_dict() for m in self.models], "best": self.best}
+
+    def _repr_html_(self) -> str:
+        from aotfit.report.notebook import result_html
+
+        return result_html(self)
+
+    def __repr__(self) -> str:
+        from aotfit.report.notebook import short
+
+        return short(self)
+
+    def to_pandas(self):
+        """One row per model, units in the column names (:mod:`aotfit.report.notebook`)."""
+        from aotfit.report.notebook import result_frame
+
+        return result_frame(self)
+
+    def plot(self, ax=None, kind: str | None = None, against: str = "velocity"):
+        """One panel of the report on ``ax``: ``kind`` in :data:`aotfit.report.notebook.KINDS`
+        (default ``"measured"``); returns the Axes."""
+        from aotfit.report.notebook import plot
+
+        return plot(self, ax, kind, against)
 
 
 @dataclass(frozen=True)
@@ -140,6 +166,9 @@ class Diagnosis:
     the reader reported (sign flipped, no normal force, numerical trouble).
     """
 
+    #: what :mod:`aotfit.report` draws for it
+    report_kind: ClassVar[str] = "diagnosis"
+
     model: str
     metrics: dict[str, float]
     where: tuple[Region, ...]
@@ -202,6 +231,30 @@ class Diagnosis:
             }
         return out
 
+    def _repr_html_(self) -> str:
+        from aotfit.report.notebook import result_html
+
+        return result_html(self)
+
+    def __repr__(self) -> str:
+        from aotfit.report.notebook import short
+
+        return short(self)
+
+    def to_pandas(self):
+        """One row per candidate effect (the candidate table), units in the column names
+        (:mod:`aotfit.report.notebook`)."""
+        from aotfit.report.notebook import result_frame
+
+        return result_frame(self)
+
+    def plot(self, ax=None, kind: str | None = None, against: str = "velocity"):
+        """One panel of the report on ``ax``: ``kind`` in :data:`aotfit.report.notebook.KINDS`
+        (default ``"measured"``); returns the Axes."""
+        from aotfit.report.notebook import plot
+
+        return plot(self, ax, kind, against)
+
 
 @dataclass(frozen=True)
 class Step:
@@ -237,6 +290,9 @@ class Step:
 class Explanation:
     """The diagnose → add → refit loop of :func:`explain`."""
 
+    #: what :mod:`aotfit.report` draws for it
+    report_kind: ClassVar[str] = "explanation"
+
     steps: tuple[Step, ...]
     final_model: str
     verdict: str
@@ -248,3 +304,26 @@ class Explanation:
             "final_model": self.final_model,
             "verdict": self.verdict,
         }
+
+    def _repr_html_(self) -> str:
+        from aotfit.report.notebook import result_html
+
+        return result_html(self)
+
+    def __repr__(self) -> str:
+        from aotfit.report.notebook import short
+
+        return short(self)
+
+    def to_pandas(self):
+        """One row per step, units in the column names (:mod:`aotfit.report.notebook`)."""
+        from aotfit.report.notebook import result_frame
+
+        return result_frame(self)
+
+    def plot(self, ax=None, kind: str | None = None, against: str = "velocity"):
+        """One panel of the report on ``ax``: ``kind`` in :data:`aotfit.report.notebook.KINDS`
+        (default ``"steps"``, the error fall); returns the Axes."""
+        from aotfit.report.notebook import plot
+
+        return plot(self, ax, kind, against)

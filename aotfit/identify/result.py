@@ -117,6 +117,24 @@ class FitResult:
             "at_bound": [dict(h) for h in self.at_bound],
         }
 
+    def _repr_html_(self) -> str:
+        from aotfit.report.notebook import fit_html
+
+        return fit_html(self)
+
+    def __repr__(self) -> str:
+        rmse = self.metrics.get("rmse", float("nan"))
+        return (
+            f"FitResult({self.model}: {len(self.params)} parameters, rmse {rmse:.4g}, "
+            f"{len(self.logs)} log(s), {len(self.warnings)} warnings)"
+        )
+
+    def to_pandas(self):
+        """One row per parameter: value, stderr, relative stderr, unit, bound flag."""
+        from aotfit.report.notebook import fit_frame
+
+        return fit_frame(self)
+
 
 def _clean(obj):
     if isinstance(obj, list):

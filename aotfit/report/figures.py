@@ -28,34 +28,36 @@ def _thin(n: int) -> np.ndarray:
     return np.arange(0, n, max(1, int(math.ceil(n / MAX_POINTS))))
 
 
+def kind_of(obj) -> str:
+    """``"comparison"``, ``"diagnosis"`` or ``"explanation"``: the result's ``report_kind``
+    (a class attribute, so that this package need not import :mod:`aotfit.diagnose`,
+    whose results draw themselves with these functions)."""
+    kind = getattr(obj, "report_kind", None)
+    if kind not in ("comparison", "diagnosis", "explanation"):
+        raise TypeError(f"no report for {type(obj).__name__}")
+    return kind
+
+
 def _fits_of(obj) -> list[tuple[str, Any]]:
     """(label, FitResult) pairs to draw, first = the reference model."""
-    from aotfit.diagnose import Comparison, Diagnosis, Explanation
-
-    if isinstance(obj, Comparison):
+    kind = kind_of(obj)
+    if kind == "comparison":
         return [(m.model, m.fit) for m in obj.models]
-    if isinstance(obj, Diagnosis):
+    if kind == "diagnosis":
         out = [(obj.model, obj.base)]
         out += [(f.suggested_model, f.fit) for f in obj.findings[:2] if f.fit is not None]
         if obj.applied is not None and obj.applied.model not in [o[0] for o in out]:
             out.append((obj.applied.model, obj.applied))
         return out
-    if isinstance(obj, Explanation):
-        return [(d.model, d.base) for d in obj.diagnoses]
-    raise TypeError(f"no report for {type(obj).__name__}")
+    return [(d.model, d.base) for d in obj.diagnoses]
 
 
 def _data_of(obj):
-    from aotfit.diagnose import Explanation
-
-    return obj.diagnoses[0].data if isinstance(obj, Explanation) else obj.data
+    return obj.diagnoses[0].data if kind_of(obj) == "explanation" else obj.data
 
 
-def fig_time(data, fits):
-    fig = _figure(9.5, 5.4)
-    gs = fig.add_gridspec(2, 2)
-    ax = fig.add_subplot(gs[0, :])
-    bottom = [fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[1, 1])]
+def draw_measured(ax, data, fits):
+    """Measured (grey points) and every model (lines) against elapsed time, on ``ax``."""
     t = _elapsed(data)
     idx = _thin(data.n)
     ax.plot(t[idx], data.y[idx], ".", ms=1.5, color="0.5", label="measured")
@@ -67,6 +69,15 @@ def fig_time(data, fits):
     ax.set_ylabel(_ylabel(data))
     ax.legend(fontsize=7, loc="best")
     ax.set_title("measured vs model")
+    return ax
+
+
+def fig_time(data, fits):
+    fig = _figure(9.5, 5.4)
+    gs = fig.add_gridspec(2, 2)
+    draw_measured(fig.add_subplot(gs[0, :]), data, fits)
+    bottom = [fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[1, 1])]
+    t = _elapsed(data)
     # zoom 1: around the slowest-stage reversal (or the first reversal)
     tsr = time_since_reversal(data.series.t, data.series.v, data.series.starts)
     rev = np.flatnonzero((tsr == 0) & (np.arange(data.n) > 0))
@@ -105,6 +116,13 @@ def _ylabel(data) -> str:
 
 
 def fig_stribeck(data, fits):
+    """:func:`draw_stribeck` on its own figure."""
+    fig = _figure(7.5, 4.2)
+    draw_stribeck(fig.add_subplot(1, 1, 1), data, fits)
+    return fig
+
+
+def draw_stribeck(ax, data, fits):
     """Steady sliding levels |F|/N ± 2 SE per stage and direction, measured and modelled.
 
     The measured points and the models' points are means over the *same* sliding
@@ -114,8 +132,6 @@ def fig_stribeck(data, fits):
     from aotfit.models import Series, parse_spec
     from aotfit.steady import group_levels, steady_groups
 
-    fig = _figure(7.5, 4.2)
-    ax = fig.add_subplot(1, 1, 1)
     v = data.series.v
     groups = steady_groups(data)
     for direction, marker in ((1, "o"), (-1, "s")):
@@ -180,12 +196,18 @@ def fig_stribeck(data, fits):
     ax.set_ylabel("|F| / N [-]" if data.target == "force" else _ylabel(data))
     ax.set_title("steady sliding levels ± 2 SE (o, s) and the models (x, lines)")
     ax.legend(fontsize=7)
-    return fig
+    return ax
 
 
 def fig_hysteresis(data, fits):
+    """:func:`draw_hysteresis` on its own figure."""
     fig = _figure(7.0, 4.6)
-    ax = fig.add_subplot(1, 1, 1)
+    draw_hysteresis(fig.add_subplot(1, 1, 1), data, fits)
+    return fig
+
+
+def draw_hysteresis(ax, data, fits):
+    """Force against displacement over the last two cycles, measured and every model."""
     lg = data.logs[0]
     m = data.log_index == 0
     x = lg.x if lg.x is not None else np.cumsum(data.series.dx[m])
@@ -206,38 +228,54 @@ def fig_hysteresis(data, fits):
     ax.set_ylabel(_ylabel(data))
     ax.set_title("force–displacement hysteresis (last two cycles)")
     ax.legend(fontsize=7)
-    return fig
+    return ax
+
+
+#: what :func:`draw_residuals` can put on the x axis
+RESIDUAL_AXES = ("velocity", "time since reversal", "elapsed time")
+
+
+def draw_residuals(ax, data, res, regions=(), against="velocity"):
+    """Measured − model of ``res`` against velocity, time since reversal or elapsed time,
+    the most concentrated failing region (``regions[0]``) in red."""
+    e = -res.residuals
+    idx = _thin(data.n)
+    if against == "velocity":
+        xv, xl = data.series.v * 1e3, "velocity [mm/s]"
+    elif against == "time since reversal":
+        xv = time_since_reversal(data.series.t, data.series.v, data.series.starts)
+        xl = "time since reversal [s]"
+    elif against == "elapsed time":
+        xv, xl = _elapsed(data), "elapsed time [s]"
+    else:
+        raise ValueError(f"against must be one of {RESIDUAL_AXES}, got {against!r}")
+    hot = _region_mask(data, regions[0]) if regions else None
+    ax.plot(xv[idx], e[idx], ".", ms=1.5, color="0.4")
+    if hot is not None:
+        h = idx[hot[idx]]
+        ax.plot(xv[h], e[h], ".", ms=1.5, color=COLORS[0], label=regions[0].region)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel(xl)
+    if against == "time since reversal" and xv.max() > 0:
+        ax.set_xscale("symlog", linthresh=max(1e-3, float(np.quantile(xv, 0.05)) or 1e-3))
+    ax.set_ylabel("measured − model")
+    if hot is not None:
+        ax.legend(fontsize=7, loc="upper left")
+    return ax
 
 
 def fig_residuals(data, res, regions=()):
     fig = _figure(9.5, 3.4)
     axs = fig.subplots(1, 3, sharey=True)
-    e = -res.residuals
-    tsr = time_since_reversal(data.series.t, data.series.v, data.series.starts)
-    t = _elapsed(data)
-    idx = _thin(data.n)
-    hot = _region_mask(data, regions[0]) if regions else None
-    for ax, (xv, xl) in zip(
-        axs,
-        (
-            (data.series.v * 1e3, "velocity [mm/s]"),
-            (tsr, "time since reversal [s]"),
-            (t, "elapsed time [s]"),
-        ),
-    ):
-        ax.plot(xv[idx], e[idx], ".", ms=1.5, color="0.4")
-        if hot is not None:
-            h = idx[hot[idx]]
-            ax.plot(xv[h], e[h], ".", ms=1.5, color=COLORS[0], label=regions[0].region)
-        ax.axhline(0, color="k", lw=0.6)
-        ax.set_xlabel(xl)
-    if tsr.max() > 0:
-        axs[1].set_xscale("symlog", linthresh=max(1e-3, float(np.quantile(tsr, 0.05)) or 1e-3))
-    axs[0].set_ylabel("measured − model")
-    if hot is not None:
-        axs[0].legend(fontsize=7, loc="upper left")
+    for ax, against in zip(axs, RESIDUAL_AXES):
+        draw_residuals(ax, data, res, regions, against)
+    for ax in axs[1:]:
+        ax.set_ylabel("")
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+    hot = bool(regions) and _region_mask(data, regions[0]) is not None
     fig.suptitle(
-        f"residuals of {res.model}" + (" (failing region in red)" if hot is not None else ""),
+        f"residuals of {res.model}" + (" (failing region in red)" if hot else ""),
         fontsize=10,
     )
     return fig
@@ -254,8 +292,14 @@ def _region_mask(data, region):
 
 
 def fig_steps(ex):
+    """:func:`draw_steps` on its own figure."""
     fig = _figure(7.5, 3.6)
-    ax = fig.add_subplot(1, 1, 1)
+    draw_steps(fig.add_subplot(1, 1, 1), ex)
+    return fig
+
+
+def draw_steps(ax, ex):
+    """The rmse and CV rmse of every step of an explanation: the error falling."""
     x = np.arange(len(ex.steps))
     ax.plot(x, [s.rmse for s in ex.steps], "o-", label="rmse")
     ax.plot(x, [s.cv_rmse for s in ex.steps], "s--", label="cross-validated rmse")
@@ -264,13 +308,11 @@ def fig_steps(ex):
     ax.set_ylabel("rmse")
     ax.set_title("watch the error fall")
     ax.legend(fontsize=8)
-    return fig
+    return ax
 
 
 def figures(obj) -> list[tuple[str, str, Any]]:
     """``(file stem, caption, Figure)`` for every figure of the report of ``obj``."""
-    from aotfit.diagnose import Diagnosis, Explanation
-
     data = _data_of(obj)
     fits = _fits_of(obj)
     out = [
@@ -287,11 +329,11 @@ def figures(obj) -> list[tuple[str, str, Any]]:
         out.append(
             ("hysteresis", "Force–displacement hysteresis loops", fig_hysteresis(data, fits))
         )
-    regions = obj.where if isinstance(obj, Diagnosis) else ()
+    regions = obj.where if kind_of(obj) == "diagnosis" else ()
     out.append(
         ("residuals", "Residuals of the first model", fig_residuals(data, fits[0][1], regions))
     )
-    if isinstance(obj, Explanation):
+    if kind_of(obj) == "explanation":
         out.append(("steps", "rmse and CV rmse of every step", fig_steps(obj)))
         for i, d in enumerate(obj.diagnoses[1:], start=1):
             out.append(

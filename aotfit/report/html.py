@@ -7,7 +7,7 @@ import html
 import math
 from pathlib import Path
 
-from aotfit.report.figures import _data_of, _fits_of, _png, figures
+from aotfit.report.figures import _data_of, _fits_of, _png, figures, kind_of
 from aotfit.report.text import _f
 
 _CSS = """body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}
@@ -100,16 +100,15 @@ def _diagnosis_html(d) -> str:
 
 def render_html(obj, title: str | None = None) -> str:
     """The report of a Comparison, Diagnosis or Explanation as one HTML string."""
-    from aotfit.diagnose import Comparison, Diagnosis, Explanation
-
+    kind = kind_of(obj)
     parts = []
-    if isinstance(obj, Comparison):
+    if kind == "comparison":
         title = title or "aotfit compare"
         parts.append(_comparison_html(obj))
-    elif isinstance(obj, Diagnosis):
+    elif kind == "diagnosis":
         title = title or f"aotfit diagnose {obj.model}"
         parts.append(_diagnosis_html(obj))
-    elif isinstance(obj, Explanation):
+    elif kind == "explanation":
         title = title or "aotfit explain"
         rows = [
             (
