@@ -26,10 +26,17 @@ def log_options(f):
             normal_load=kwargs.pop("normal_load"),
             unsigned_force=kwargs.pop("unsigned_force"),
             drop_nan=kwargs.pop("drop_nan"),
+            velocity_window=kwargs.pop("velocity_window"),
         )
         return f(*args, **kwargs)
 
     g = wrapper
+    g = click.option(
+        "--velocity-window",
+        metavar="N|TIME",
+        help="Window of the velocity derived from position: a sample count (31) or a time "
+        "with its unit ('2 s'), replacing the rule of docs/log-format.md (noise and strokes).",
+    )(g)
     g = click.option(
         "--drop-nan",
         is_flag=True,

@@ -233,6 +233,23 @@ def _stage_means(log: Log, target: str) -> dict[str, np.ndarray]:
     return {k: np.asarray(v) for k, v in out.items()}
 
 
+def rig_stiffness(logs: list[Log]) -> float:
+    """The rig stiffness k [1/m] the logs give (metadata ``stiffness``), 0 when none does.
+
+    It couples rate-and-state to the load point (:mod:`aotfit.models.ratestate`); logs
+    fitted together must agree on it.
+    """
+    values = {float(lg.meta["stiffness"]) for lg in logs if isinstance(lg.meta.get("stiffness"), float)}
+    if len(values) > 1:
+        raise FitInputError(
+            f"the logs give different rig stiffnesses ({', '.join(f'{v:g}' for v in sorted(values))}"
+            " 1/m): fit them apart, or give one stiffness"
+        )
+    if values and len(values) == 1 and any("stiffness" not in lg.meta for lg in logs):
+        raise FitInputError("some logs give a rig stiffness and some do not: fit them apart")
+    return values.pop() if values else 0.0
+
+
 def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitData:
     """Arrays for a (joint) fit of ``logs``.
 
@@ -290,7 +307,7 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
         blk.append(np.full(n_i, i, dtype=np.int64) if whole_log_blocks else inner[-1])
     w = np.concatenate(ws)
     w = w / np.mean(w)
-    series = Series.from_segments(segs, steady=steady)
+    series = Series.from_segments(segs, steady=steady, stiffness=rig_stiffness(logs))
     y = np.concatenate(ys).astype(float)
     if not steady:
         series = series.with_start_forces(y)

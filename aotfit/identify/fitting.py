@@ -46,7 +46,7 @@ from aotfit.identify.result import FitResult, ParamValue, metrics
 from aotfit.identify.space import SearchSpace
 from aotfit.identify.swarm import distinct_bests, run_swarm
 from aotfit.models import Model, parse_spec
-from aotfit.models.dynamic import V_STAR
+from aotfit.models.ratestate import LAWS
 
 METHODS = ("pso+lsq", "pso", "lsq")
 #: two refinements agree when their rmse are within this relative tolerance
@@ -57,7 +57,7 @@ ROUND_SEED_STEP = 7919
 
 def pointwise(model: Model) -> bool:
     """Static and stateless: the prediction at a sample depends on that sample alone."""
-    return model.is_static and not model.has("rate_state")
+    return model.is_static and not any(model.has(n) for n in LAWS)
 
 
 def fitted_speed_range(data: FitData) -> dict[str, float]:
@@ -321,7 +321,8 @@ def fit(
         constants={
             "v_eps": data.series.v_eps,
             "n_ref": data.series.n_ref,
-            "v_star": V_STAR,
+            "v_star": data.series.v_star,
+            "stiffness": data.series.stiffness,
             **fitted_speed_range(data),
         },
         options={

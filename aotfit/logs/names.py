@@ -38,6 +38,7 @@ _META_QUANTITIES: dict[str, tuple[str, str]] = {
     "frequency": ("1 / [time]", "Hz"),
     "amplitude": ("[length]", "m"),
     "drive_velocity": (_SPEED, "m/s"),
+    "stiffness": ("1 / [length]", "1/m"),
 }
 
 #: Header names accepted for canonical columns (after lower-casing, spaces and hyphens
@@ -78,6 +79,7 @@ _SI_UNITS: dict[str, str] = {
     _SPEED: "m/s",
     _FORCE: "N",
     "1 / [time]": "Hz",
+    "1 / [length]": "1/m",
     "": "-",
 }
 _DIM_NAMES: dict[str, str] = {

@@ -36,6 +36,11 @@ class ReadOptions:
         Drop rows with missing cells instead of refusing them.
     kind : str, optional
         Expected kind; must agree with the log's ``# kind:`` and the profile's.
+    velocity_window : int or str, optional
+        Window of the velocity derived from position, replacing the rule of
+        :mod:`aotfit.logs.velocity` (``--velocity-window``): a sample count (``31``,
+        ``"31"``) or a time with its unit (``"2 s"``, ``"500 ms"``). Stored as
+        ``(samples, None)`` or ``(None, seconds)``.
     """
 
     profile: Profile | None = None
@@ -45,8 +50,10 @@ class ReadOptions:
     unsigned_force: bool = False
     drop_nan: bool = False
     kind: str | None = None
+    velocity_window: Any = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "velocity_window", _parse_window(self.velocity_window))
         profile = self.profile
         if profile is not None and not isinstance(profile, Profile):
             profile = load_profile(profile)
@@ -128,7 +135,32 @@ class ReadOptions:
             "unsigned_force": self.unsigned_force,
             "drop_nan": self.drop_nan,
             "kind": self.kind,
+            "velocity_window": None
+            if self.velocity_window is None
+            else {"samples": self.velocity_window[0], "seconds": self.velocity_window[1]},
         }
+
+
+def _parse_window(value: Any) -> tuple[int | None, float | None] | None:
+    """``--velocity-window``: a sample count (>= 3) or a positive time with its unit."""
+    where = "velocity_window (--velocity-window)"
+    if value is None or isinstance(value, tuple):
+        return value
+    if isinstance(value, bool):
+        raise LogFormatError(f"{where}: expected a sample count or a time, got {value!r}")
+    text = str(value).strip()
+    if isinstance(value, int) or text.isdigit():
+        count = int(text)
+        if count < 3:
+            raise LogFormatError(f"{where}: expected at least 3 samples, got {count}")
+        return count, None
+    from aotfit.logs.names import _SI_UNITS
+
+    time_dim = next(k for k, v in _SI_UNITS.items() if v == "s")
+    seconds = _parse_quantity(text, time_dim, where)
+    if not seconds > 0:
+        raise LogFormatError(f"{where}: expected a positive time, got {value!r}")
+    return None, seconds
 
 
 def _column_pairs(columns: Mapping[str, str] | Iterable[str] | None) -> dict[str, str]:

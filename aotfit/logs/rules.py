@@ -9,8 +9,8 @@ import numpy as np
 
 from aotfit.errors import LogFormatError
 from aotfit.logs.names import _SIGN_TOL, _SIGNED, CANONICAL_COLUMNS, KINDS
-from aotfit.logs.sign import FLIP_ABOVE, decide, positive_work_share
-from aotfit.logs.velocity import derive_velocity
+from aotfit.logs.sign import velocity_noise, FLIP_ABOVE, decide, positive_work_share
+from aotfit.logs.velocity import VelocityEstimate, estimate_velocity
 
 if TYPE_CHECKING:
     from aotfit.logs.options import ReadOptions
@@ -145,6 +145,52 @@ def _looks_unsigned(values: np.ndarray, v: np.ndarray) -> bool:
     return float(np.median(values[masks[0]])) * float(np.median(values[masks[1]])) > 0
 
 
+def _window_samples(options: ReadOptions, t: np.ndarray) -> int | None:
+    """``--velocity-window`` in samples (a time divided by the median step), or None."""
+    window = options.velocity_window
+    if window is None:
+        return None
+    count, seconds = window
+    if seconds is not None:
+        return max(3, int(round(seconds / float(np.median(np.diff(t))))))
+    return count
+
+
+def _noise_warning(source: str, e: VelocityEstimate) -> str:
+    return (
+        f"the position noise sets the velocity resolution: {source} noise "
+        f"{e.position_noise:.3g} m, velocity by a quadratic over {e.window} samples "
+        f"({e.window_s:.3g} s), resolution {e.resolution:.3g} m/s against a typical speed of "
+        f"{e.typical_speed:.3g} m/s (--velocity-window sets the window)"
+    )
+
+
+def _measured_velocity(v: np.ndarray) -> dict[str, Any]:
+    """A measured velocity: one direction when it reverses only within 3 σ_v of zero."""
+    sigma = velocity_noise(v)
+    main = 1.0 if np.sum(v) >= 0 else -1.0
+    back = main * v < -3.0 * sigma
+    return {
+        "source": "column",
+        "noise_m_s": sigma,
+        "reversing_share": float(np.mean(back)) if v.size else 0.0,
+        "one_direction": not back.any(),
+    }
+
+
+def _reversal_cause(velocity: Mapping[str, Any]) -> str:
+    """Why the reader thinks the velocity reverses, in words."""
+    if velocity["source"] == "derived":
+        return (
+            f"the {velocity['column']} moves back {velocity['reversals']} times by more than "
+            f"max(10 x its noise {velocity['position_noise_m']:.3g} m, 1 % of its range)"
+        )
+    return (
+        f"the velocity column is below -3 x its noise ({velocity['noise_m_s']:.3g} m/s) "
+        f"against its main direction in {100 * velocity['reversing_share']:.1f} % of the samples"
+    )
+
+
 def _finish(
     path: str,
     kind: str,
@@ -201,31 +247,38 @@ def _finish(
                 f"{where(r)}: column 'time': expected strictly increasing time, "
                 f"got {t[r]:.10g} s after {t[r - 1]:.10g} s"
             )
-    derived = False
-    if "velocity" not in columns:
+    warnings: list[str] = []
+    derived = "velocity" not in columns
+    if derived:
         source = "position" if "position" in columns else "displacement"
-        velocity = derive_velocity(columns["time"], columns[source])
-        if not np.all(np.isfinite(velocity)):
+        estimate = estimate_velocity(
+            columns["time"], columns[source], _window_samples(options, columns["time"])
+        )
+        if not np.all(np.isfinite(estimate.v)):
             raise LogFormatError(
                 f"{path}: column '{source}': velocity derived from it is not "
                 "finite (values out of range)"
             )
-        columns["velocity"] = velocity
+        columns["velocity"] = estimate.v
         units = {**units, "velocity": "m/s"}
-        derived = True
+        velocity = {**estimate.to_dict(), "column": source}
+        if estimate.noise_limited:
+            warnings.append(_noise_warning(source, estimate))
+    else:
+        velocity = _measured_velocity(columns["velocity"])
     v = columns["velocity"]
     for name in _SIGNED:
         if name not in columns:
             continue
         if unsigned_force:
             columns[name] = np.abs(columns[name]) * np.sign(v)
-        elif _looks_unsigned(columns[name], v):
+        elif not velocity["one_direction"] and _looks_unsigned(columns[name], v):
             raise LogFormatError(
                 f"{path}: column '{name}': expected a force signed like the sliding velocity, but "
-                f"it never changes sign while the velocity does; if the log records magnitudes, "
-                f"pass unsigned_force=True (--unsigned-force) to take the sign from the velocity"
+                f"it never changes sign while the velocity does ({_reversal_cause(velocity)}); "
+                "if the log records magnitudes, pass unsigned_force=True (--unsigned-force) to "
+                "take the sign from the velocity"
             )
-    warnings: list[str] = []
     sign = _apply_sign(kind, columns, options.sign_mode, warnings)
     meta, normal = _normal_force(columns, meta, options, warnings)
     for array in columns.values():
@@ -236,6 +289,7 @@ def _finish(
         "columns": {n: headers.get(n, n) for n in columns if n != "velocity" or not derived},
         "sign": sign,
         "normal_force": normal,
+        "velocity": velocity,
     }
     return {
         "path": path,

@@ -1,27 +1,115 @@
-"""Velocity from position: a smoothing differentiator whose window follows the strokes."""
+"""Velocity from position: local polynomial regression over a window set by strokes and noise.
+
+The rule (also in ``docs/log-format.md``, *Velocity from position*), with h the median
+time step and m = (w − 1)/2 for an odd window of w samples:
+
+1. **Position noise** σ_x from third differences, which cancel the signal up to its
+   curvature: σ_x = 1.4826·MAD(Δ³x)/√20 (white noise gives var Δ³x = 20 σ_x²).
+2. **Reversals** are counted with hysteresis: x must move back from its running extreme
+   by more than max(10 σ_x, 1 % of its range). A log without one is a **one-direction**
+   test (a shear test, a velocity step); its velocity is held at zero where the noise
+   would reverse it, so the force's sign follows from the direction of travel.
+3. **Typical speed** V: the median chord speed |x(t+L) − x(t)|/L over a baseline L of
+   half the shortest stroke (2 % of the record for a one-direction test).
+4. **Window** of a log with reversals: the larger of the stroke rule (5 % of the shortest
+   stroke, 5..101 samples) and the noise rule: the smallest window whose velocity noise
+   σ_v(w) = σ_x / (h·√(m(m+1)(2m+1)/3)) (the slope of a least-squares quadratic) is at
+   most :data:`NOISE_SHARE` of V; never below 5 samples nor above the record. One window
+   for the whole log, so the reversals keep their shape.
+   A **one-direction** test (velocity steps from slow to 100× faster) gets a window per
+   sample: the smallest of the ladder 5, 7, 11, ... (× √2, to a quarter of the record)
+   whose σ_v(w) is at most NOISE_SHARE of the speed that window measures there; where
+   none is (a hold), the largest. So a fast stage is differentiated over few samples and
+   a slow one over many, and a velocity step stays as sharp as the noise allows.
+   When the noise rule sets a wider window than the stroke rule would, the noise sets
+   the velocity resolution and the reader says so in a warning.
+   ``--velocity-window`` replaces the rule ("2 s" or a sample count).
+5. **Slope**: on a uniform grid (every step within 1 % of the median) a Savitzky-Golay
+   first derivative (quadratic, ``mode="interp"``); otherwise the same quadratic fitted
+   at the window's actual times (smoothing in sample index would turn timing jitter into
+   velocity errors).
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
 from aotfit.logs.names import _UNIFORM_TOL, _WINDOW_FRACTION, _WINDOW_MAX, _WINDOW_MIN
 
+#: the noise rule keeps the velocity noise at most this share of the typical speed
+NOISE_SHARE = 0.05
+#: a reversal counts when x moves back by this many σ_x (and by 1 % of its range)
+REVERSAL_SIGMAS = 10.0
 
-def _shortest_stroke(x: np.ndarray) -> int:
-    """Samples in the shortest run between direction reversals of `x`.
 
-    Reversals are found with hysteresis: `x` must move back from its running
-    extreme by ``max(8 sigma, 1 % of its range)``, sigma being a robust noise
-    estimate from second differences. Partial strokes at either end are
-    ignored when at least three strokes exist.
+@dataclass(frozen=True)
+class VelocityEstimate:
+    """A velocity derived from position, with how it was derived (SI units).
+
+    Attributes
+    ----------
+    v : velocity [m/s]
+    window : samples in the regression window (odd)
+    window_s : that window in time [s] (samples × median step)
+    position_noise : σ_x [m]
+    resolution : σ_v of the derived velocity, σ_x / (h·√(m(m+1)(2m+1)/3)) [m/s]
+    typical_speed : V, the median chord speed [m/s]
+    reversals : reversals counted with hysteresis
+    one_direction : no reversal: the test slides one way
+    rule : what set the window: ``"strokes"``, ``"noise"``, ``"minimum"`` or ``"option"``
+    window_range : smallest and largest window used (they differ for a per-sample window)
     """
-    n = x.size
-    span = float(np.ptp(x))
-    if n < 3 or span == 0.0 or not np.isfinite(span):
-        return n
-    sigma = float(np.median(np.abs(np.diff(x, 2)))) / 0.6745 / np.sqrt(6.0)
-    h = max(8.0 * sigma, 0.01 * span)
-    turns = [0]
+
+    v: np.ndarray
+    window: int
+    window_s: float
+    position_noise: float
+    resolution: float
+    typical_speed: float
+    reversals: int
+    one_direction: bool
+    rule: str
+    window_range: tuple[int, int] = (0, 0)
+
+    @property
+    def noise_limited(self) -> bool:
+        """The position noise, not the strokes, set the window (and the resolution)."""
+        return self.rule == "noise"
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (without the array)."""
+        return {
+            "source": "derived",
+            "window_samples": self.window,
+            "window_s": self.window_s,
+            "position_noise_m": self.position_noise,
+            "resolution_m_s": self.resolution,
+            "typical_speed_m_s": self.typical_speed,
+            "reversals": self.reversals,
+            "one_direction": self.one_direction,
+            "rule": self.rule,
+            "window_range": list(self.window_range),
+        }
+
+
+def position_noise(x: np.ndarray) -> float:
+    """σ_x [unit of x]: 1.4826·MAD(Δ³x)/√20, robust to the signal's curvature and spikes."""
+    x = np.asarray(x, dtype=np.float64)
+    if x.size < 5:
+        return 0.0
+    d3 = np.diff(x, 3)
+    return 1.4826 * float(np.median(np.abs(d3 - np.median(d3)))) / float(np.sqrt(20.0))
+
+
+def turning_points(x: np.ndarray, sigma: float) -> list[int]:
+    """Indices of the reversals of `x`: it moves back by max(10 σ, 1 % of its range)."""
+    span = float(np.ptp(x)) if x.size else 0.0
+    if x.size < 3 or span == 0.0 or not np.isfinite(span):
+        return []
+    h = max(REVERSAL_SIGMAS * sigma, 0.01 * span)
+    turns: list[int] = []
     direction = 0
     hi = lo = float(x[0])
     hi_i = lo_i = 0
@@ -38,18 +126,73 @@ def _shortest_stroke(x: np.ndarray) -> int:
             if direction < 0:
                 turns.append(lo_i)
             direction, hi, hi_i = 1, xi, i
-    turns.append(n - 1)
-    strokes = np.diff(turns)
+    return turns
+
+
+def _strokes(n: int, turns: list[int]) -> np.ndarray:
+    strokes = np.diff([0, *turns, n - 1])
     strokes = strokes[1:-1] if strokes.size >= 3 else strokes
-    strokes = strokes[strokes > 0]
-    return int(strokes.min()) if strokes.size else n
+    return strokes[strokes > 0]
 
 
-def _window(x: np.ndarray) -> int:
+def _shortest_stroke(x: np.ndarray) -> int:
+    """Samples in the shortest run between reversals (partial end strokes ignored)."""
+    x = np.asarray(x, dtype=np.float64)
+    strokes = _strokes(x.size, turning_points(x, position_noise(x)))
+    return int(strokes.min()) if strokes.size else x.size
+
+
+def slope_noise(sigma: float, h: float, w: int) -> float:
+    """σ_v of a local quadratic's central slope over `w` samples at step `h` [x/s]."""
+    m = (w - 1) // 2
+    return sigma / (h * np.sqrt(m * (m + 1) * (2 * m + 1) / 3.0)) if m > 0 else np.inf
+
+
+def _typical_speed(t: np.ndarray, x: np.ndarray, baseline: int) -> float:
+    lag = int(min(max(baseline, 1), x.size - 1))
+    chord = np.abs(x[lag:] - x[:-lag]) / (t[lag:] - t[:-lag])
+    return float(np.median(chord)) if chord.size else 0.0
+
+
+def _noise_window(sigma: float, h: float, speed: float) -> int:
+    """Smallest odd window with slope_noise ≤ NOISE_SHARE·speed (1 when noise-free)."""
+    if sigma <= 0.0 or not speed > 0.0:
+        return 1
+    target = sigma / (h * NOISE_SHARE * speed)  # √(m(m+1)(2m+1)/3) ≥ target
+    m = max(1, int(np.floor((1.5 * target**2) ** (1.0 / 3.0))) - 1)
+    while np.sqrt(m * (m + 1) * (2 * m + 1) / 3.0) < target:
+        m += 1
+    return 2 * m + 1
+
+
+def _window(x: np.ndarray, t: np.ndarray | None = None) -> int:
+    """The window of the rule in the module docstring (samples)."""
+    t = np.arange(x.size, dtype=np.float64) if t is None else t
+    return _choose(t, np.asarray(x, dtype=np.float64), None)[0]
+
+
+def _choose(t: np.ndarray, x: np.ndarray, window: int | float | None):
     n = x.size
-    w = int(round(_WINDOW_FRACTION * _shortest_stroke(x)))
-    w = min(max(w | 1, _WINDOW_MIN), _WINDOW_MAX)
-    return min(w, n if n % 2 else n - 1)
+    h = float(np.median(np.diff(t)))
+    sigma = position_noise(x)
+    turns = turning_points(x, sigma)
+    strokes = _strokes(n, turns)
+    one_way = not turns
+    shortest = int(strokes.min()) if strokes.size else n
+    speed = _typical_speed(t, x, n // 50 if one_way else shortest // 2)
+    if window is not None:
+        w, rule = window, "option"
+    else:
+        w_stroke = 0 if one_way else min(int(round(_WINDOW_FRACTION * shortest)), _WINDOW_MAX)
+        w_noise = _noise_window(sigma, h, speed)
+        w, rule = max(w_stroke, w_noise, _WINDOW_MIN), "strokes"
+        if w_noise > max(w_stroke, _WINDOW_MIN):
+            rule = "noise"
+        elif w_stroke < _WINDOW_MIN:
+            rule = "minimum"
+    w = int(w) | 1
+    w = max(3, min(w, n if n % 2 else n - 1))
+    return w, rule, h, sigma, speed, len(turns), one_way
 
 
 def _local_quadratic_slope(t: np.ndarray, x: np.ndarray, w: int) -> np.ndarray:
@@ -72,21 +215,72 @@ def _local_quadratic_slope(t: np.ndarray, x: np.ndarray, w: int) -> np.ndarray:
     return slope
 
 
-def derive_velocity(t: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Differentiate position `x` [m] over time `t` [s] with smoothing.
+def _ladder(n: int) -> list[int]:
+    out, w = [], float(_WINDOW_MIN)
+    while int(w) | 1 <= max(_WINDOW_MIN, n // 4):
+        if not out or (int(w) | 1) > out[-1]:
+            out.append(int(w) | 1)
+        w *= np.sqrt(2.0)
+    return out
 
-    The smoothing window is odd, 5 % of the shortest stroke (the samples
-    between two direction reversals, see ``_shortest_stroke``), clipped to
-    5..101 samples and to the record length. For a sinusoid that window biases
-    the derivative by about ``(pi * 0.05 / 2) ** 2 / 10 < 0.1 %``; the upper
-    clip keeps velocity steps between the stages of long one-way tests sharp.
 
-    On a uniform grid (every step within 1 % of the median step) the
-    derivative is a Savitzky-Golay first derivative (polyorder 2,
-    ``mode="interp"``). On a non-uniform grid the same quadratic is fitted by
-    least squares to the window's points at their actual times and its slope
-    taken: smoothing in sample index and then calling :func:`numpy.gradient`
-    turns timing jitter into velocity errors of the order of the jitter.
+def _running_slope(t: np.ndarray, x: np.ndarray, w: int) -> np.ndarray:
+    """Least-squares line slope over the `w` samples centred on each sample (NaN within w/2
+    of an end), at the samples' actual times; O(n) by running sums. On a uniform grid it
+    equals the central slope of the quadratic (its even term is orthogonal to the slope)."""
+    n, m = x.size, (w - 1) // 2
+    out = np.full(n, np.nan)
+    if n < w:
+        return out
+    ts = t - t[n // 2]
+    xs = x - x[n // 2]
+
+    def window_sum(a):
+        c = np.concatenate([[0.0], np.cumsum(a)])
+        return c[2 * m + 1 :] - c[: n - 2 * m]
+
+    st, sx = window_sum(ts), window_sum(xs)
+    stt, stx = window_sum(ts * ts), window_sum(ts * xs)
+    out[m : n - m] = (w * stx - st * sx) / (w * stt - st * st)
+    return out
+
+
+#: windows up to this many samples use the exact local quadratic, wider ones running sums
+_SMALL = 33
+
+
+def _adaptive(t, x, sigma, h):
+    """Per-sample window for a one-direction test (rule 4); returns (v, windows)."""
+    n = x.size
+    best = np.full(n, np.nan)
+    chosen = np.zeros(n, dtype=np.int64)
+    for w in _ladder(n):
+        if w <= _SMALL:
+            v = _local_quadratic_slope(t, x, w)
+            m = (w - 1) // 2
+            v[:m] = np.nan
+            v[n - m :] = np.nan
+        else:
+            v = _running_slope(t, x, w)
+        fits = np.isfinite(v)
+        ok = fits & (chosen <= 0) & (slope_noise(sigma, h, w) <= NOISE_SHARE * np.abs(v))
+        best[ok] = v[ok]
+        chosen[ok] = w
+        late = fits & (chosen <= 0)  # the largest window so far where none passes yet
+        best[late] = v[late]
+        chosen[late] = -w
+    ends = chosen == 0  # within 2 samples of an end: the smallest window, shifted inward
+    if ends.any():
+        w0 = min(_WINDOW_MIN, n if n % 2 else n - 1)
+        best[ends] = _local_quadratic_slope(t, x, w0)[ends]
+        chosen[ends] = w0
+    return best, np.abs(chosen)
+
+
+def estimate_velocity(
+    t: np.ndarray, x: np.ndarray, window: int | float | None = None
+) -> VelocityEstimate:
+    """Differentiate position `x` [m] over time `t` [s] by the rule of the module docstring.
 
     Parameters
     ----------
@@ -94,11 +288,13 @@ def derive_velocity(t: np.ndarray, x: np.ndarray) -> np.ndarray:
         Strictly increasing times [s], at least 3.
     x : numpy.ndarray
         Position or displacement [m], same length.
+    window : int, optional
+        Regression window in samples (made odd, at least 3, at most the record),
+        replacing the rule (``--velocity-window``).
 
     Returns
     -------
-    numpy.ndarray
-        Velocity [m/s].
+    VelocityEstimate
     """
     t = np.asarray(t, dtype=np.float64)
     x = np.asarray(x, dtype=np.float64)
@@ -109,10 +305,37 @@ def derive_velocity(t: np.ndarray, x: np.ndarray) -> np.ndarray:
         if not np.all(step > 0):
             raise ValueError("expected strictly increasing times")
         median = float(np.median(step))
-        w = _window(x)
-        if np.max(np.abs(step - median)) <= _UNIFORM_TOL * median:
+        w, rule, h, sigma, speed, n_rev, one_way = _choose(t, x, window)
+        uniform = bool(np.max(np.abs(step - median)) <= _UNIFORM_TOL * median)
+        w_range = (w, w)
+        if one_way and window is None and sigma > 0.0:
+            v, used = _adaptive(t, x, sigma, h)
+            w, w_range = int(np.median(used)) | 1, (int(used.min()), int(used.max()))
+            rule = "noise" if w_range[1] > _WINDOW_MIN else "minimum"
+        elif uniform:
             delta = (t[-1] - t[0]) / (t.size - 1)
             from scipy.signal import savgol_filter  # lazy: scipy.signal costs ~0.6 s to import
 
-            return savgol_filter(x, w, min(2, w - 1), deriv=1, delta=delta, mode="interp")
-        return _local_quadratic_slope(t, x, w)
+            v = savgol_filter(x, w, min(2, w - 1), deriv=1, delta=delta, mode="interp")
+        else:
+            v = _local_quadratic_slope(t, x, w)
+        if one_way:
+            s = 1.0 if x[-1] >= x[0] else -1.0
+            v = s * np.maximum(s * v, 0.0)
+    return VelocityEstimate(
+        v=v,
+        window=w,
+        window_s=w * h,
+        position_noise=sigma,
+        resolution=float(slope_noise(sigma, h, w)),
+        typical_speed=speed,
+        reversals=n_rev,
+        one_direction=one_way,
+        rule=rule,
+        window_range=w_range,
+    )
+
+
+def derive_velocity(t: np.ndarray, x: np.ndarray, window: int | float | None = None) -> np.ndarray:
+    """Velocity [m/s] of position `x` [m] at times `t` [s]: :func:`estimate_velocity`'s ``v``."""
+    return estimate_velocity(t, x, window).v

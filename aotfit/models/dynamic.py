@@ -1,4 +1,4 @@
-"""Friction terms with an internal state: rate_state (a level modifier), dahl and lugre.
+"""Friction terms with an internal state: dahl and lugre (rate_state: :mod:`aotfit.models.ratestate`).
 
 States are integrated along the sample sequence with steps that are exact for
 a velocity and a level held constant over the step (piecewise-constant input),
@@ -11,8 +11,6 @@ so no step-size limit applies:
   z -> z_ss + (z - z_ss)·exp(-sigma0·ξ/L) with z_ss = s·L/sigma0.
 - Both states are then held within the contact's static limit (the Coulomb bound,
   see :mod:`aotfit.models.engine`).
-- Rate-and-state aging law dθ/dt = 1 - |v|·θ/d_c:
-  θ -> θ·e^(-r) + Δt·(1 - e^(-r))/r with r = |v|·Δt/d_c.
 
 The sliding increment of a step is the trapezoid Δx = (v_{k-1} + v_k)·Δt/2; when
 the velocity changes sign inside the step it is split at the zero crossing of the
@@ -33,65 +31,9 @@ from aotfit.models.base import ParamSpec, Term
 
 JIT = dict(cache=True, nogil=True, error_model="numpy")
 
-#: reference velocity v* of the rate-and-state law [m/s]
+#: default reference velocity v* of the rate-and-state law [m/s]; a fit takes the median
+#: sliding speed of its data (:func:`aotfit.models.engine.reference_velocity`)
 V_STAR = 1e-3
-
-
-# --------------------------------------------------------------------------- rate_state
-@njit(**JIT)
-def rate_state_theta_step(theta: float, speed: float, dt: float, d_c: float) -> float:
-    """Exact aging-law step for constant speed: θ·e^(-r) + Δt·(1-e^(-r))/r, r = |v|Δt/d_c [s]."""
-    r = speed * dt / d_c
-    if r < 1e-12:
-        return theta + dt
-    e = math.exp(-r)
-    return theta * e + dt * (1.0 - e) / r
-
-
-@njit(**JIT)
-def rate_state_kernel(
-    speed: float, theta: float, a: float, b: float, d_c: float, v_star: float, v_floor: float
-) -> float:
-    """Rate-and-state increment of mu: a·ln(|v|/v*) + b·ln(v*·θ/d_c); |v| floored at v_floor."""
-    s = speed if speed > v_floor else v_floor
-    return a * math.log(s / v_star) + b * math.log(v_star * theta / d_c)
-
-
-def rate_state_ref(mu: np.ndarray, ctx, p: dict) -> np.ndarray:
-    a, b, d_c = p["a"], p["b"], p["d_c"]
-    speed = np.maximum(ctx.speed, ctx.v_eps)
-    out = np.array(mu, dtype=float)
-    if ctx.steady:  # steady state θ = d_c/|v|
-        return out + (a - b) * np.log(speed / V_STAR)
-    for lo, hi in ctx.segments():
-        theta = d_c / speed[lo]
-        for k in range(lo, hi):
-            if k > lo:
-                r = ctx.speed[k] * ctx.dt[k] / d_c
-                if r < 1e-12:
-                    theta = theta + ctx.dt[k]
-                else:
-                    theta = theta * np.exp(-r) + ctx.dt[k] * (1 - np.exp(-r)) / r
-            out[k] += a * np.log(speed[k] / V_STAR) + b * np.log(V_STAR * theta / d_c)
-    return out
-
-
-RATE_STATE = Term(
-    name="rate_state",
-    role="modifier",
-    stage="mu",
-    params=(
-        ParamSpec("a", "-", 0.01, 0.0, 0.1, level_scaled=True, doc="direct-effect coefficient"),
-        ParamSpec("b", "-", 0.01, 0.0, 0.1, level_scaled=True, doc="evolution-effect coefficient"),
-        ParamSpec("d_c", "m", 1e-5, 1e-8, 1e-2, log=True, doc="characteristic slip distance"),
-    ),
-    reference=rate_state_ref,
-    kernels={"mu": rate_state_kernel, "theta_step": rate_state_theta_step},
-    builtin=True,
-    summary="mu -> mu + a·ln(v/v*) + b·ln(v*·θ/d_c), dθ/dt = 1 - |v|θ/d_c, v* = 1 mm/s",
-    needs="transients",
-    doc="Rate-and-state friction (Dieterich aging law): transients after velocity steps.",
-)
 
 
 # --------------------------------------------------------------------------- dahl
@@ -259,4 +201,4 @@ LUGRE = Term(
 )
 
 #: the terms this module defines, registered by :mod:`aotfit.models.registry`
-TERMS = (RATE_STATE, DAHL, LUGRE)
+TERMS = (DAHL, LUGRE)

@@ -4,7 +4,8 @@ For every sample k of every segment (one segment per log; states restart at a
 segment's first sample, and t is the time since that sample)::
 
     speed  = |v_k|
-    mu     = level(speed) [+ d_mu·exp(-t/tau)] [+ a·ln(speed/v*) + b·ln(v*·θ/d_c)]
+    mu     = level(speed) [+ d_mu·exp(-t/tau)] [+ a·λ + b·ψ (+ b2·ψ2 + h·slip)]
+             (rate-and-state, alone or through the rig: aotfit.models.ratestate)
     Neff   = |N_k|  or  N_ref·(|N_k|/N_ref)^beta
     d      = v/sqrt(v² + v_eps²) (static model)   or   sgn v (dynamic model)
     L      = mu·Neff·(1 + k_asym·d)·(1 + e_g)        e_g: replicate deviation of the sample's log
@@ -43,19 +44,14 @@ contract test checks it for every term.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit, prange
 
-from aotfit.models.dynamic import (
-    V_STAR,
-    dahl_step,
-    lugre_force,
-    lugre_step,
-    rate_state_kernel,
-    rate_state_theta_step,
-)
+from aotfit.models.dynamic import V_STAR, dahl_step, lugre_force, lugre_step
+from aotfit.models.ratestate import coupled_step, psi_step
 from aotfit.models.static import (
     asymmetry_kernel,
     drift_kernel,
@@ -85,6 +81,10 @@ SLOTS = (
     "sigma1",
     "c_v",
     "f0",
+    "b2",
+    "d_c2",
+    "h_slip",
+    "k_rig",
     "rep_1",
 )
 (
@@ -104,11 +104,17 @@ SLOTS = (
     SIGMA1,
     C_V,
     F0,
+    B2,
+    D_C2,
+    H_SLIP,
+    K_RIG,
     REP,
 ) = range(len(SLOTS))
-# entries of the plan vector (P_REPL holds the number of replicate groups, 0 without the term)
-P_LEVEL, P_ASYM, P_DRIFT, P_LOAD, P_RS, P_DYN, P_VISC, P_OFFSET, P_STEADY, P_REPL = range(10)
-N_PLAN = 10
+# entries of the plan vector (P_REPL holds the number of replicate groups, 0 without the
+# term; P_RS the rate-and-state law, 1 aging, 2 slip, see aotfit.models.ratestate)
+(P_LEVEL, P_ASYM, P_DRIFT, P_LOAD, P_RS, P_DYN, P_VISC, P_OFFSET, P_STEADY, P_REPL, P_RS2,
+ P_HARD, P_SPRING) = range(13)
+N_PLAN = 13
 LEVEL_IDS = {"coulomb": 0, "stribeck": 1}
 DYN_IDS = {"dahl": 1, "lugre": 2}
 FLAG_TERMS = {
@@ -116,6 +122,9 @@ FLAG_TERMS = {
     "drift": P_DRIFT,
     "load_exponent": P_LOAD,
     "rate_state": P_RS,
+    "state2": P_RS2,
+    "slip_hardening": P_HARD,
+    "rig_stiffness": P_SPRING,
     "viscous": P_VISC,
     "offset": P_OFFSET,
 }
@@ -144,6 +153,9 @@ class Series:
     group : replicate group (log index) of every sample (default: the segment index)
     f_start : start force of every segment [N] (NaN: start at the sliding level), the
         initial state of the dynamics (see the module docstring)
+    v_star : reference velocity of rate-and-state [m/s] (:func:`reference_velocity`)
+    stiffness : rig stiffness k [1/m] of the spring-slider coupling of rate-and-state, 0
+        when the logs give none (``v`` is then the slip velocity)
     """
 
     t: np.ndarray
@@ -158,6 +170,8 @@ class Series:
     dx_after: np.ndarray | None = None
     group: np.ndarray | None = None
     f_start: np.ndarray | None = None
+    v_star: float = V_STAR
+    stiffness: float = 0.0
 
     def __post_init__(self) -> None:
         if self.dx_after is None:
@@ -186,9 +200,11 @@ class Series:
         n_ref: float | None = None,
         steady: bool = False,
         f_start=None,
+        stiffness: float = 0.0,
     ) -> "Series":
         """Build from ``[(t, v, normal), ...]``, one tuple per log (one segment and one
-        replicate group each); ``f_start`` gives the segments' start forces."""
+        replicate group each); ``f_start`` gives the segments' start forces, ``stiffness``
+        the rig's [1/m] (0: none)."""
         ts, dts, vs, dxs, dxas, ns, starts = [], [], [], [], [], [], [0]
         for t, v, normal in segments:
             t = np.asarray(t, dtype=float)
@@ -230,6 +246,8 @@ class Series:
             np.concatenate(dxas),
             None,
             None if f_start is None else np.asarray(f_start, dtype=float),
+            reference_velocity(v_all, float(v_eps)),
+            float(stiffness),
         )
 
     def __len__(self) -> int:
@@ -237,7 +255,7 @@ class Series:
 
     def kernel_arrays(self) -> tuple:
         """The arguments :func:`forward` and :func:`sse_batch` take after the parameters."""
-        consts = np.array([self.v_eps, self.n_ref, V_STAR])
+        consts = np.array([self.v_eps, self.n_ref, self.v_star, self.stiffness])
         return (
             self.t,
             self.dt,
@@ -294,6 +312,8 @@ class Series:
             dxa,
             self.group[idx].copy(),
             f_start,
+            self.v_star,
+            self.stiffness,
         )
 
 
@@ -314,6 +334,19 @@ def velocity_resolution(v: np.ndarray) -> float:
     return max(noise, 1e-4 * vmax, 1e-9)
 
 
+def reference_velocity(v: np.ndarray, v_eps: float) -> float:
+    """Reference velocity v* of rate-and-state [m/s]: the median sliding speed, 2 digits.
+
+    mu_c is then the friction at a speed the data hold (mu0 at v0, as labs report it),
+    not an extrapolation to a fixed 1 mm/s that would correlate it with a and b.
+    """
+    speed = np.abs(np.asarray(v, dtype=float))
+    speed = speed[speed > v_eps]
+    if speed.size == 0:
+        return V_STAR
+    return float(f"{float(np.median(speed)):.2g}")
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def _start_state(fs, add, level, d):
     """Initial dynamic force of a segment: the start force less the additive terms, within ±L."""
@@ -324,11 +357,40 @@ def _start_state(fs, add, level, d):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _rate_state_mu(plan, ix, p, k, lo, speed, dt, dx, v_eps, v_star, k_given, steady, rs):
+    """Δμ of rate-and-state at sample ``k``; ``rs`` carries (λ, ψ, ψ2, slip, sub-step)."""
+    law = plan[P_RS]
+    a, b, d_c = p[ix[A]], p[ix[B]], p[ix[D_C]]
+    b2 = p[ix[B2]] if plan[P_RS2] == 1 else 0.0
+    d_c2 = p[ix[D_C2]] if plan[P_RS2] == 1 else 1.0
+    h = p[ix[H_SLIP]] if plan[P_HARD] == 1 else 0.0
+    stiff = p[ix[K_RIG]] if plan[P_SPRING] == 1 else k_given
+    sp = speed if speed > v_eps else v_eps
+    lam = math.log(sp / v_star)
+    if steady:
+        return (a - b - b2) * lam
+    if k == lo:
+        rs[0], rs[1], rs[2], rs[3], rs[4] = lam, -lam, -lam, 0.0, 0.0
+    elif stiff > 0.0:
+        if dt > 0.0:
+            y = rs[0:3]
+            rs[3] += coupled_step(y, dt, abs(dx) / dt, law, a, b, d_c, b2, d_c2, stiff, h,
+                                  v_star, rs[4:5])
+    else:
+        rs[0] = lam
+        rs[1] = psi_step(law, rs[1], lam, sp, dt, d_c, v_star)
+        rs[2] = psi_step(law, rs[2], lam, sp, dt, d_c2, v_star)
+        rs[3] += abs(dx)
+    return a * rs[0] + b * rs[1] + b2 * rs[2] + h * rs[3]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, group, f_start, consts, out):
     """Fused numba evaluation of a built-in model; writes the friction force into ``out``."""
     v_eps = consts[0]
     n_ref = consts[1]
     v_star = consts[2]
+    k_given = consts[3]
     level_id = plan[P_LEVEL]
     dyn = plan[P_DYN]
     steady = plan[P_STEADY] == 1
@@ -342,7 +404,7 @@ def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, group, f_start, cons
     for sgi in range(nseg):
         lo = starts[sgi]
         hi = starts[sgi + 1]
-        theta = 0.0
+        rs = np.zeros(5)  # rate-and-state: λ, ψ, ψ2, slip, sub-step
         force = 0.0
         z = 0.0
         for k in range(lo, hi):
@@ -356,16 +418,9 @@ def forward(plan, ix, p, t, dt, v, dx, dxa, normal, starts, group, f_start, cons
                 peak = 1.0
             if plan[P_DRIFT] == 1:
                 mu += drift_kernel(t[k], p[ix[D_MU]], p[ix[TAU]])
-            if plan[P_RS] == 1:
-                d_c = p[ix[D_C]]
-                sp = speed if speed > v_eps else v_eps
-                if steady:
-                    theta = d_c / sp
-                elif k == lo:
-                    theta = d_c / sp
-                else:
-                    theta = rate_state_theta_step(theta, speed, dt[k], d_c)
-                mu += rate_state_kernel(speed, theta, p[ix[A]], p[ix[B]], d_c, v_star, v_eps)
+            if plan[P_RS] != 0:
+                mu += _rate_state_mu(plan, ix, p, k, lo, speed, dt[k], dx[k], v_eps, v_star,
+                                     k_given, steady, rs)
             if plan[P_LOAD] == 1:
                 neff = load_exponent_kernel(normal[k], p[ix[BETA]], n_ref)
             else:

@@ -24,7 +24,7 @@ from typing import Mapping
 import numpy as np
 
 from aotfit.errors import ModelSpecError
-from aotfit.models import engine, reference
+from aotfit.models import engine, ratestate, reference
 from aotfit.models.base import ParamSpec, Term
 from aotfit.models.registry import get_term, register, sort_key
 from aotfit.models.replicate import replicate_params
@@ -65,8 +65,13 @@ class Model:
         return Model(self.terms, int(n_groups))
 
     def without(self, name: str) -> "Model":
-        """This model without the term ``name`` (coulomb stands in for a removed level)."""
-        return _build([t for t in self.terms if t.name != name]).bound(self.n_groups)
+        """This model without the term ``name`` (coulomb stands in for a removed level).
+
+        Removing the rate-and-state law removes its companion terms with it."""
+        drop = {name}
+        if name in ratestate.LAWS:
+            drop |= set(ratestate.COMPANIONS)
+        return _build([t for t in self.terms if t.name not in drop]).bound(self.n_groups)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -146,6 +151,9 @@ class Model:
             if t.name in engine.FLAG_TERMS:
                 plan[engine.FLAG_TERMS[t.name]] = 1
         plan[engine.P_STEADY] = 1 if steady else 0
+        for name, law in ratestate.LAWS.items():
+            if self.has(name):
+                plan[engine.P_RS] = law
         if self.has("replicate"):
             plan[engine.P_REPL] = self.n_groups
         ix = np.zeros(len(engine.SLOTS), dtype=np.int64)
@@ -220,6 +228,12 @@ def _build(terms: list[Term]) -> Model:
         )
     if not levels:
         terms = [get_term("coulomb")] + terms
+    names = {t.name for t in terms}
+    lonely = [n for n in ratestate.COMPANIONS if n in names]
+    if lonely and not names & set(ratestate.LAWS):
+        raise ModelSpecError(
+            f"{lonely[0]} extends a rate-and-state law: add rate_state or rate_state_slip"
+        )
     seen: dict[str, str] = {}
     for t in terms:
         for n in t.param_names:

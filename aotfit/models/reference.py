@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from aotfit.models.dynamic import V_STAR
 from aotfit.models.engine import BOUND_MARGIN, Series
 
 
@@ -27,7 +26,8 @@ class Context:
         self.speed = np.abs(series.v)
         self.v_eps = series.v_eps
         self.n_ref = series.n_ref
-        self.v_star = V_STAR
+        self.v_star = series.v_star
+        self.stiffness = series.stiffness
         self.steady = series.steady
         self.group = series.group
         self.f_start = series.f_start

@@ -1,10 +1,11 @@
 """The term registry: the names that model spec strings can use.
 
 The built-in terms are defined (not registered) in :mod:`aotfit.models.static`,
-:mod:`aotfit.models.dynamic` and :mod:`aotfit.models.replicate`; this module
+:mod:`aotfit.models.dynamic`, :mod:`aotfit.models.ratestate` and
+:mod:`aotfit.models.replicate`; this module
 registers them on import, so the import graph runs one way::
 
-    base  <-  static, dynamic, replicate  <-  registry  <-  model
+    base  <-  static, dynamic, ratestate, replicate  <-  registry  <-  model
 
 User terms (``--terms FILE``, :func:`aotfit.models.load_user_terms`) are
 registered with :func:`register` and follow the built-ins in spec order.
@@ -13,7 +14,7 @@ registered with :func:`register` and follow the built-ins in spec order.
 from __future__ import annotations
 
 from aotfit.errors import ModelSpecError
-from aotfit.models import dynamic, replicate, static
+from aotfit.models import dynamic, ratestate, replicate, static
 from aotfit.models.base import Term
 
 # Canonical order of built-in terms in a spec string; user terms follow in registration order.
@@ -25,6 +26,10 @@ BUILTIN_ORDER = (
     "drift",
     "load_exponent",
     "rate_state",
+    "rate_state_slip",
+    "state2",
+    "rig_stiffness",
+    "slip_hardening",
     "dahl",
     "lugre",
     "viscous",
@@ -73,5 +78,5 @@ def sort_key(term: Term) -> tuple[int, int]:
     return (role_rank, _ORDER.index(term.name))
 
 
-for _term in (*static.TERMS, replicate.REPLICATE, *dynamic.TERMS):
+for _term in (*static.TERMS, replicate.REPLICATE, *ratestate.TERMS, *dynamic.TERMS):
     register(_term)

@@ -254,6 +254,7 @@ SIGNATURES: dict[str, Callable] = {
     "dahl": sig_presliding,
     "lugre": sig_presliding,
     "rate_state": sig_transients,
+    "rate_state_slip": sig_transients,
     "load_exponent": sig_load,
 }
 

@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 
 from aotfit.errors import ModelSpecError
 from aotfit.models import Series, all_terms, parse_spec
-from aotfit.models import dynamic, static
+from aotfit.models import dynamic, ratestate, static
 from aotfit.models.base import ParamSpec, Term
 from aotfit.models.registry import register
 
@@ -28,6 +28,8 @@ def _series(rng, n=3000, segments=2, varying_load=True):
 
 
 def _spec_with(term):
+    if term.name in ratestate.COMPANIONS:
+        return f"stribeck+rate_state+{term.name}"
     if term.role == "level":
         return term.name
     if term.role == "dynamics":
@@ -128,6 +130,7 @@ def test_lugre_and_aging_law_match_fine_integration():
     ours = model.evaluate(vals, series)
 
     v_eps = series.v_eps
+    vs = series.v_star  # the reference velocity: the median sliding speed
 
     def vel(tt):
         return 2e-3 * np.sin(2 * np.pi * tt)
@@ -136,12 +139,12 @@ def test_lugre_and_aging_law_match_fine_integration():
         z, theta = y
         vv = vel(tt)
         sp = max(abs(vv), v_eps)
-        mu = 0.3 + 0.01 * np.log(sp / 1e-3) + 0.015 * np.log(1e-3 * theta / 2e-5)
+        mu = 0.3 + 0.01 * np.log(sp / vs) + 0.015 * np.log(vs * theta / 2e-5)
         lvl = mu * 40.0
         return [vv - 2e4 * abs(vv) * z / lvl, 1 - abs(vv) * theta / 2e-5]
 
     theta0 = 2e-5 / max(abs(v[0]), v_eps)
-    mu0 = 0.3 + 0.01 * np.log(max(abs(v[0]), v_eps) / 1e-3) + 0.015 * np.log(1e-3 * theta0 / 2e-5)
+    mu0 = 0.3 + 0.01 * np.log(max(abs(v[0]), v_eps) / vs) + 0.015 * np.log(vs * theta0 / 2e-5)
     sol = solve_ivp(
         rhs,
         (0, t[-1]),
