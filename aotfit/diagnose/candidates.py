@@ -27,6 +27,7 @@ import numpy as np
 
 from aotfit.data import FitData
 from aotfit.models import Model, all_terms, parse_spec
+from aotfit.models.ratestate import LAWS
 
 
 def load_varies(data: FitData) -> bool:
@@ -101,6 +102,30 @@ def replicate_set(data: FitData) -> str | None:
     return None
 
 
+def load_point_driven(data: FitData) -> str | None:
+    """How rate-and-state couples to these logs: ``"given"`` (a rig stiffness in the
+    metadata), ``"fitted"`` (every log a one-direction test whose velocity is derived
+    from the load point's displacement: the stiffness is fitted), None (the velocity is
+    the slip velocity)."""
+    if data.series.stiffness > 0:
+        return "given"
+    if data.mode != "raw":
+        return None
+    vel = [lg.provenance.get("velocity") or {} for lg in data.logs]
+    if vel and all(d.get("source") == "derived" and d.get("one_direction") for d in vel):
+        return "fitted"
+    return None
+
+
+def with_term(model: Model, name: str, data: FitData) -> Model:
+    """``model`` plus the candidate ``name``; a rate-and-state law on load-point-driven
+    logs without a given stiffness comes with ``rig_stiffness`` (the coupling fitted)."""
+    bigger = model.plus(name)
+    if name in LAWS and load_point_driven(data) == "fitted" and not bigger.has("rig_stiffness"):
+        bigger = bigger.plus("rig_stiffness")
+    return bigger
+
+
 def candidates(model: str | Model, data: FitData) -> list[tuple[str, str | None]]:
     """Every term the model lacks, with ``None`` when it is tested or the reason it is not."""
     model = parse_spec(model)
@@ -120,7 +145,13 @@ def candidates(model: str | Model, data: FitData) -> list[tuple[str, str | None]
                 )
         elif term.builtin and term.role == "dynamics" and not model.is_static:
             reason = "the model has dynamics already"
-        if reason is None:
+        elif term.needs == "rate_state" and not any(model.has(n) for n in LAWS):
+            reason = "extends a rate-and-state law, which the model lacks"
+        elif term.name == "rate_state_slip" and not model.has("rate_state"):
+            reason = "the slip law is the alternative to rate_state's aging law: name it to compare"
+        elif term.name == "rig_stiffness" and load_point_driven(data) is None:
+            reason = "the logs' velocity is the slip velocity (no load point to couple)"
+        if reason is None and term.needs != "rate_state":
             reason = needs_met(term.needs, data)
         if reason is None:
             try:

@@ -10,7 +10,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from aotfit.data import FitData, prepare
-from aotfit.diagnose.candidates import candidates, needs_met
+from aotfit.diagnose.candidates import candidates, needs_met, with_term
 from aotfit.diagnose.crossval import cv_rmse
 from aotfit.diagnose.refit import refit
 from aotfit.diagnose.results import (
@@ -217,7 +217,7 @@ def _diagnose(model, logs, stages, seed, apply, base, base_cv, progress) -> Diag
                 skipped.append((name, reason))
             continue
         tested.append(
-            _test(name, work_model.plus(name), data, work, work_cv, feats, seed, progress)
+            _test(name, with_term(work_model, name, data), data, work, work_cv, feats, seed, progress)
         )
     tested.sort(key=lambda f: f.delta_bic)
     findings = tuple(f for f in tested if f.counts)

@@ -20,7 +20,11 @@ time step and m = (w − 1)/2 for an odd window of w samples:
    sample: the smallest of the ladder 5, 7, 11, ... (× √2, to a quarter of the record)
    whose σ_v(w) is at most NOISE_SHARE of the speed that window measures there; where
    none is (a hold), the largest. So a fast stage is differentiated over few samples and
-   a slow one over many, and a velocity step stays as sharp as the noise allows.
+   a slow one over many. No window straddles a **velocity step**: where the median speed
+   of consecutive blocks (1/200 of the record) changes by more than 1.5×, the step is
+   placed at the breakpoint of the best two-line fit of x nearby, and each stretch
+   between steps is differentiated on its own (windows shifted inward at its ends), so
+   a step stays a step and the load point's travel is not smeared across it.
    When the noise rule sets a wider window than the stroke rule would, the noise sets
    the velocity resolution and the reader says so in a warning.
    ``--velocity-window`` replaces the rule ("2 s" or a sample count).
@@ -60,6 +64,7 @@ class VelocityEstimate:
     one_direction : no reversal: the test slides one way
     rule : what set the window: ``"strokes"``, ``"noise"``, ``"minimum"`` or ``"option"``
     window_range : smallest and largest window used (they differ for a per-sample window)
+    velocity_steps : velocity steps found in a one-direction test (no window straddles one)
     """
 
     v: np.ndarray
@@ -72,6 +77,7 @@ class VelocityEstimate:
     one_direction: bool
     rule: str
     window_range: tuple[int, int] = (0, 0)
+    velocity_steps: int = 0
 
     @property
     def noise_limited(self) -> bool:
@@ -91,6 +97,7 @@ class VelocityEstimate:
             "one_direction": self.one_direction,
             "rule": self.rule,
             "window_range": list(self.window_range),
+            "velocity_steps": self.velocity_steps,
         }
 
 
@@ -225,56 +232,84 @@ def _ladder(n: int) -> list[int]:
 
 
 def _running_slope(t: np.ndarray, x: np.ndarray, w: int) -> np.ndarray:
-    """Least-squares line slope over the `w` samples centred on each sample (NaN within w/2
-    of an end), at the samples' actual times; O(n) by running sums. On a uniform grid it
-    equals the central slope of the quadratic (its even term is orthogonal to the slope)."""
-    n, m = x.size, (w - 1) // 2
-    out = np.full(n, np.nan)
-    if n < w:
-        return out
+    """Least-squares line slope over `w` samples around each sample (the window shifted
+    inward at the ends), at the samples' actual times; O(n) by running sums. Centred on a
+    uniform grid it equals the quadratic's central slope (the even term is orthogonal)."""
+    n = x.size
+    w = min(w, n)
     ts = t - t[n // 2]
     xs = x - x[n // 2]
+    lo = np.clip(np.arange(n) - (w - 1) // 2, 0, n - w)
 
     def window_sum(a):
         c = np.concatenate([[0.0], np.cumsum(a)])
-        return c[2 * m + 1 :] - c[: n - 2 * m]
+        return c[lo + w] - c[lo]
 
     st, sx = window_sum(ts), window_sum(xs)
     stt, stx = window_sum(ts * ts), window_sum(ts * xs)
-    out[m : n - m] = (w * stx - st * sx) / (w * stt - st * st)
-    return out
+    return (w * stx - st * sx) / (w * stt - st * st)
 
 
 #: windows up to this many samples use the exact local quadratic, wider ones running sums
 _SMALL = 33
+#: a velocity step: the median speed of consecutive blocks changes by this factor
+STEP_FACTOR = 1.5
 
 
-def _adaptive(t, x, sigma, h):
-    """Per-sample window for a one-direction test (rule 4); returns (v, windows)."""
+def _adaptive_segment(t, x, sigma, h):
+    """Per-sample window over one stretch without velocity steps (rule 4)."""
     n = x.size
     best = np.full(n, np.nan)
     chosen = np.zeros(n, dtype=np.int64)
     for w in _ladder(n):
-        if w <= _SMALL:
-            v = _local_quadratic_slope(t, x, w)
-            m = (w - 1) // 2
-            v[:m] = np.nan
-            v[n - m :] = np.nan
-        else:
-            v = _running_slope(t, x, w)
-        fits = np.isfinite(v)
-        ok = fits & (chosen <= 0) & (slope_noise(sigma, h, w) <= NOISE_SHARE * np.abs(v))
+        v = _local_quadratic_slope(t, x, w) if w <= _SMALL else _running_slope(t, x, w)
+        ok = (chosen <= 0) & (slope_noise(sigma, h, w) <= NOISE_SHARE * np.abs(v))
         best[ok] = v[ok]
         chosen[ok] = w
-        late = fits & (chosen <= 0)  # the largest window so far where none passes yet
+        late = chosen <= 0  # the largest window so far where none passes yet
         best[late] = v[late]
         chosen[late] = -w
-    ends = chosen == 0  # within 2 samples of an end: the smallest window, shifted inward
-    if ends.any():
-        w0 = min(_WINDOW_MIN, n if n % 2 else n - 1)
-        best[ends] = _local_quadratic_slope(t, x, w0)[ends]
-        chosen[ends] = w0
     return best, np.abs(chosen)
+
+
+def _kinks(t: np.ndarray, x: np.ndarray, v: np.ndarray) -> list[int]:
+    """Sample indices of the velocity steps: where the median speed of consecutive blocks
+    changes by more than :data:`STEP_FACTOR`, placed at the breakpoint of the best
+    two-line fit of x within two blocks of it."""
+    n = x.size
+    n_blocks = int(min(200, max(2, n // (4 * _WINDOW_MIN))))
+    edges = np.linspace(0, n, n_blocks + 1).astype(np.int64)
+    med = np.array([np.median(np.abs(v[a:b])) for a, b in zip(edges[:-1], edges[1:])])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = med[1:] / med[:-1]
+    jumps = np.flatnonzero((ratio > STEP_FACTOR) | (ratio < 1.0 / STEP_FACTOR)) + 1
+    out: list[int] = []
+    for j in jumps:
+        lo, hi = int(edges[max(j - 2, 0)]), int(edges[min(j + 2, n_blocks)])
+        best, where = np.inf, -1
+        for k in range(lo + 3, hi - 3):
+            sse = 0.0
+            for a, b in ((lo, k), (k, hi)):
+                coef = np.polyfit(t[a:b] - t[k], x[a:b], 1)
+                sse += float(np.sum((np.polyval(coef, t[a:b] - t[k]) - x[a:b]) ** 2))
+            if sse < best:
+                best, where = sse, k
+        if where > 0 and (not out or where - out[-1] >= 2 * _WINDOW_MIN):
+            out.append(where)
+    return out
+
+
+def _adaptive(t, x, sigma, h):
+    """Rule 4 for a one-direction test: per-sample windows that never straddle a velocity
+    step (each stretch between steps is differentiated on its own, windows shifted inward
+    at its ends). Returns (v, windows, steps)."""
+    v, used = _adaptive_segment(t, x, sigma, h)
+    steps = [k for k in _kinks(t, x, v) if _WINDOW_MIN <= k <= x.size - _WINDOW_MIN]
+    bounds = [0, *steps, x.size]
+    if steps:
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            v[a:b], used[a:b] = _adaptive_segment(t[a:b], x[a:b], sigma, h)
+    return v, used, steps
 
 
 def estimate_velocity(
@@ -307,9 +342,9 @@ def estimate_velocity(
         median = float(np.median(step))
         w, rule, h, sigma, speed, n_rev, one_way = _choose(t, x, window)
         uniform = bool(np.max(np.abs(step - median)) <= _UNIFORM_TOL * median)
-        w_range = (w, w)
+        w_range, steps = (w, w), []
         if one_way and window is None and sigma > 0.0:
-            v, used = _adaptive(t, x, sigma, h)
+            v, used, steps = _adaptive(t, x, sigma, h)
             w, w_range = int(np.median(used)) | 1, (int(used.min()), int(used.max()))
             rule = "noise" if w_range[1] > _WINDOW_MIN else "minimum"
         elif uniform:
@@ -333,6 +368,7 @@ def estimate_velocity(
         one_direction=one_way,
         rule=rule,
         window_range=w_range,
+        velocity_steps=len(steps),
     )
 
 

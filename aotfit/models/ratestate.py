@@ -27,10 +27,12 @@ reach 1e3–1e6 /s within a sample step). It is integrated with the two-stage Ro
 method ROS2 (Verwer et al. 1999, γ = 1 + 1/√2, L-stable, second order for any Jacobian)
 with the exact 3×3 Jacobian and adaptive sub-steps inside each sample step: the error
 estimate is the difference to the embedded linearly implicit Euler solution, kept below
-:data:`ATOL` in λ and ψ (a relative velocity error of 1e-6). v_lp is the sample step's
+:data:`ATOL` in λ and ψ (the error estimate is that of the first-order solution: the second-order one kept is far closer; the test against Radau bounds it). v_lp is the sample step's
 mean, Δx/Δt. The slip δ is the trapezoid of v over the sub-steps. A step that needs more
 than :data:`MAX_SUBSTEPS` sub-steps, or whose slip velocity leaves e^±60·v*, returns NaN
-(the fit then sees an infinite error for those parameters).
+(the fit then sees an infinite error for those parameters), and so does the rest of the
+log at no further cost: unstable sliding (k below (b − a)/D_c, stick-slip) is no
+velocity-step test to fit.
 
 Initial state: steady sliding at the first sample's speed (floored at the velocity
 resolution). Each law has one definition here: numba kernels used by the fused model
@@ -53,9 +55,9 @@ AGING, SLIP = 1, 2
 #: ROS2's γ
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 #: sub-step error tolerance on λ and ψ (absolute, logarithmic units)
-ATOL = 1e-6
+ATOL = 1e-4
 #: sub-steps allowed per sample step before the evaluation gives up (NaN)
-MAX_SUBSTEPS = 20000
+MAX_SUBSTEPS = 5000
 #: |λ| beyond this (v outside e^±60 v*) is a diverged integration
 LAMBDA_MAX = 60.0
 #: the direct effect a is floored here in the coupled equations (they divide by a)
@@ -146,6 +148,9 @@ def coupled_step(y, dt, vlp, law, a, b, d_c, b2, d_c2, k, h, v_star, sub):
     [m], NaN when the integration failed (the state is then NaN too).
     """
     a = a if a > A_FLOOR else A_FLOOR
+    if not (abs(y[0]) < LAMBDA_MAX and abs(y[1]) < 1e6 and abs(y[2]) < 1e6):
+        y[0] = y[1] = y[2] = math.nan  # diverged before: stays so, at no cost
+        return math.nan
     f0 = np.empty(3)
     f1 = np.empty(3)
     k1 = np.empty(3)
@@ -208,6 +213,9 @@ def _psi_rate_np(law, lam, psi, c):
 def _coupled_step_np(y, dt, vlp, law, p, sub):
     """ROS2 sub-stepping of the spring-slider, written for reading (see module docstring)."""
     a = max(p["a"], A_FLOOR)
+    if not (abs(y[0]) < LAMBDA_MAX and abs(y[1]) < 1e6 and abs(y[2]) < 1e6):
+        y[:] = np.nan
+        return np.nan
     b, d_c, b2, d_c2, k, h, v_star = (p[n] for n in ("b", "d_c", "b2", "d_c2", "k", "h", "v_star"))
 
     def rhs(state):
@@ -353,7 +361,7 @@ RIG_STIFFNESS = Term(
     role="modifier",
     stage="mu",
     params=(
-        ParamSpec("k_rig", "1/m", 1e4, 1e1, 1e8, log=True,
+        ParamSpec("k_rig", "1/m", 1e4, 1e2, 1e6, log=True,
                   doc="rig stiffness: friction coefficient per metre of load-point travel"),
     ),
     reference=_identity,

@@ -208,6 +208,13 @@ def sig_transients(f, e, pred, level):
         share, frac, lift, text = _window_share(
             f, e, t0 < tau, f"the first {_time_text(tau)} after each velocity step"
         )
+    elif f.n_reversals <= 2 and f.n_steps > 0:  # one direction: velocity steps, no reversal
+        tau = 0.2 * float(np.ptp(f.t)) / (f.n_steps + 1)
+        share, frac, lift, text = _window_share(
+            f, e, f.tss < tau, f"the first {_time_text(tau)} after each velocity step"
+        )
+    elif f.n_reversals <= 2:
+        return 0.0, "no velocity step and no reversal in the data"
     else:
         tau = 0.2 * f.half_period
         share, frac, lift, text = _window_share(

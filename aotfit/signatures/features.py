@@ -72,6 +72,7 @@ class Features:
         gaps = gaps[gaps > 0]
         self.half_period = float(np.median(gaps)) if gaps.size else float(np.ptp(s.t) or 1.0)
         self.n_reversals = int(rev.size)
+        self.tss, self.n_steps = time_since_velocity_step(s.t, s.v, s.starts)
 
     def _phase(self) -> np.ndarray:
         out = np.zeros_like(self.t)
@@ -90,6 +91,39 @@ class Features:
         with np.errstate(divide="ignore"):
             q = np.round(np.log(np.maximum(self.normal, 1e-12)) / np.log(1.02))
         return q
+
+
+#: a velocity step: the median speed of consecutive blocks changes by this factor
+STEP_FACTOR = 1.5
+
+
+def time_since_velocity_step(
+    t: np.ndarray, v: np.ndarray, starts: np.ndarray, n_blocks: int = 200
+) -> tuple[np.ndarray, int]:
+    """Seconds since the last velocity step (since the log start before the first), and
+    the number of steps.
+
+    Each log is cut into ``n_blocks`` blocks of equal sample count; a step starts the
+    block whose median speed differs from the previous block's by more than a factor
+    :data:`STEP_FACTOR` (a reversal, speed through zero, is not a step in this sense:
+    the blocks around it hold both directions' speeds).
+    """
+    out = np.empty_like(t)
+    count = 0
+    for i in range(len(starts) - 1):
+        lo, hi = int(starts[i]), int(starts[i + 1])
+        edges = np.linspace(lo, hi, min(n_blocks, hi - lo) + 1).astype(np.int64)
+        med = np.array([np.median(np.abs(v[a:b])) if b > a else 0.0 for a, b in zip(edges[:-1], edges[1:])])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = med[1:] / med[:-1]
+        jumps = np.flatnonzero((ratio > STEP_FACTOR) | (ratio < 1.0 / STEP_FACTOR)) + 1
+        jumps = [j for j in jumps if j - 1 not in jumps]  # a step spread over two blocks
+        count += len(jumps)
+        last = np.full(hi - lo, lo, dtype=np.int64)
+        for j in jumps:
+            last[edges[j] - lo :] = edges[j]
+        out[lo:hi] = t[lo:hi] - t[last]
+    return out, count
 
 
 def _slip_since_reversal(dx: np.ndarray, tsr: np.ndarray) -> np.ndarray:

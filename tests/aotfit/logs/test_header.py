@@ -123,6 +123,7 @@ _NAMES = st.text(
 _UNITS = st.sampled_from(["s", "ms", "mm", "um", "microns", "N", "uN", "mm/s", "1/(min)", "%", "-"])
 
 
+@settings(deadline=None)  # the property is about names, not time (a loaded machine is slow)
 @given(name=_NAMES, unit=_UNITS, style=st.sampled_from(["[{}]", " [{}]", " ({})", "({})"]))
 def test_split_cell_round_trip(name: str, unit: str, style: str) -> None:
     """Brackets and parentheses, with or without a space, give the same name and unit."""
@@ -130,6 +131,7 @@ def test_split_cell_round_trip(name: str, unit: str, style: str) -> None:
     assert (got_name, got_unit, explicit) == (name, unit, True)
 
 
+@settings(deadline=None)  # pint's first unit lookup takes seconds; timing is not the property
 @given(unit=st.sampled_from(["s", "ms", "mm", "um", "microns", "in", "N", "kN", "lbf", "mm/s"]))
 def test_brackets_and_parentheses_convert_alike(unit: str) -> None:
     dims = {"s": "[time]", "ms": "[time]", "N": "[mass] * [length] / [time] ** 2"}

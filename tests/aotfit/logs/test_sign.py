@@ -147,6 +147,8 @@ def test_shared_real_file_is_flipped_automatically(real_file: Path) -> None:
 
 def test_bundled_logs_are_kept() -> None:
     root = Path(__file__).resolve().parents[3] / "datasets" / "logs"
-    for path in sorted(root.rglob("*_r1.csv"))[:6]:
+    paths = sorted(root.rglob("*_r1.csv"))[:6]
+    assert len(paths) == 6, f"expected 6 bundled first replicates under {root}, found {len(paths)}"
+    for path in paths:
         sign = read_log(path).provenance["sign"]
         assert not sign["flipped"] and sign["positive_work_share"] < 0.1, path
