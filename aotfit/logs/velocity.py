@@ -4,9 +4,11 @@ The rule (also in ``docs/log-format.md``, *Velocity from position*), with h the 
 time step and m = (w − 1)/2 for an odd window of w samples:
 
 1. **Position noise** σ_x from third differences, which cancel the signal up to its
-   curvature: σ_x = 1.4826·MAD(Δ³x)/√20 (white noise gives var Δ³x = 20 σ_x²).
+   curvature: σ_x = 1.4826·MAD(Δ³x)/√20 (white noise gives var Δ³x = 20 σ_x²), for the
+   whole record and, locally, for each of 200 blocks (at least 50 samples each): a test
+   noisy over part of its length is judged by the noise where it is.
 2. **Reversals** are counted with hysteresis: x must move back from its running extreme
-   by more than max(10 σ_x, 1 % of its range). A log without one is a **one-direction**
+   by more than max(10 σ_x, 1 % of its range), σ_x the local noise. A log without one is a **one-direction**
    test (a shear test, a velocity step); its velocity is held at zero where the noise
    would reverse it, so the force's sign follows from the direction of travel.
 3. **Typical speed** V: the median chord speed |x(t+L) − x(t)|/L over a baseline L of
@@ -18,7 +20,8 @@ time step and m = (w − 1)/2 for an odd window of w samples:
    for the whole log, so the reversals keep their shape.
    A **one-direction** test (velocity steps from slow to 100× faster) gets a window per
    sample: the smallest of the ladder 5, 7, 11, ... (× √2, to a quarter of the record)
-   whose σ_v(w) is at most NOISE_SHARE of the speed that window measures there; where
+   whose σ_v(w), with the local σ_x, is at most NOISE_SHARE of the speed that window
+   measures there; where
    none is (a hold), the largest. So a fast stage is differentiated over few samples and
    a slow one over many. No window straddles a **velocity step**: where the median speed
    of consecutive blocks (1/200 of the record) changes by more than 1.5×, the step is
@@ -110,33 +113,54 @@ def position_noise(x: np.ndarray) -> float:
     return 1.4826 * float(np.median(np.abs(d3 - np.median(d3)))) / float(np.sqrt(20.0))
 
 
-def turning_points(x: np.ndarray, sigma: float) -> list[int]:
-    """Indices of the reversals of `x`: it moves back by max(10 σ, 1 % of its range)."""
+def local_noise(x: np.ndarray, n_blocks: int = 200, min_block: int = 50) -> np.ndarray:
+    """σ_x at every sample: :func:`position_noise` of the block (1/200 of the record, at
+    least 50 samples) the sample falls in; a log noisy over part of the test only has a
+    large σ_x there and a small one elsewhere (a block's σ_x is the largest of its own
+    and its two neighbours')."""
+    x = np.asarray(x, dtype=np.float64)
+    n = x.size
+    count = int(max(1, min(n_blocks, n // min_block)))
+    edges = np.linspace(0, n, count + 1).astype(np.int64)
+    block = np.array([position_noise(x[a:b]) for a, b in zip(edges[:-1], edges[1:])])
+    # each block takes the largest of itself and its neighbours: a running extreme set in
+    # a noisy stretch is judged by that stretch's noise just after it ends
+    padded = np.concatenate([block[:1], block, block[-1:]])
+    block = np.maximum(np.maximum(padded[:-2], padded[1:-1]), padded[2:])
+    return np.repeat(block, np.diff(edges))
+
+
+def turning_points(x: np.ndarray, sigma: float | np.ndarray) -> list[int]:
+    """Indices of the reversals of `x`: it moves back by max(10 σ, 1 % of its range), σ
+    the noise (a number, or one per sample: the larger of the sample's and the running
+    extreme's)."""
     span = float(np.ptp(x)) if x.size else 0.0
     if x.size < 3 or span == 0.0 or not np.isfinite(span):
         return []
-    h = max(REVERSAL_SIGMAS * sigma, 0.01 * span)
+    thresholds = np.maximum(REVERSAL_SIGMAS * np.broadcast_to(sigma, x.shape), 0.01 * span)
     turns: list[int] = []
     direction = 0
     hi = lo = float(x[0])
     hi_i = lo_i = 0
-    for i, xi in enumerate(x.tolist()):
+    h_all = thresholds.tolist()
+    for i, (xi, h) in enumerate(zip(x.tolist(), h_all)):
         if xi > hi:
             hi, hi_i = xi, i
         if xi < lo:
             lo, lo_i = xi, i
-        if direction >= 0 and hi - xi >= h:
+        # judged by the larger noise of the sample and of the extreme it moves back from
+        if direction >= 0 and hi - xi >= max(h, h_all[hi_i]):
             if direction > 0:
                 turns.append(hi_i)
             direction, lo, lo_i = -1, xi, i
-        elif direction <= 0 and xi - lo >= h:
+        elif direction <= 0 and xi - lo >= max(h, h_all[lo_i]):
             if direction < 0:
                 turns.append(lo_i)
             direction, hi, hi_i = 1, xi, i
     return turns
 
 
-def _strokes(n: int, turns: list[int]) -> np.ndarray:
+def _strokes(n: int, turns: list[int]) -> np.ndarray:  # noqa: D103
     strokes = np.diff([0, *turns, n - 1])
     strokes = strokes[1:-1] if strokes.size >= 3 else strokes
     return strokes[strokes > 0]
@@ -145,7 +169,7 @@ def _strokes(n: int, turns: list[int]) -> np.ndarray:
 def _shortest_stroke(x: np.ndarray) -> int:
     """Samples in the shortest run between reversals (partial end strokes ignored)."""
     x = np.asarray(x, dtype=np.float64)
-    strokes = _strokes(x.size, turning_points(x, position_noise(x)))
+    strokes = _strokes(x.size, turning_points(x, local_noise(x)))
     return int(strokes.min()) if strokes.size else x.size
 
 
@@ -182,7 +206,7 @@ def _choose(t: np.ndarray, x: np.ndarray, window: int | float | None):
     n = x.size
     h = float(np.median(np.diff(t)))
     sigma = position_noise(x)
-    turns = turning_points(x, sigma)
+    turns = turning_points(x, local_noise(x))
     strokes = _strokes(n, turns)
     one_way = not turns
     shortest = int(strokes.min()) if strokes.size else n
@@ -308,7 +332,7 @@ def _adaptive(t, x, sigma, h):
     bounds = [0, *steps, x.size]
     if steps:
         for a, b in zip(bounds[:-1], bounds[1:]):
-            v[a:b], used[a:b] = _adaptive_segment(t[a:b], x[a:b], sigma, h)
+            v[a:b], used[a:b] = _adaptive_segment(t[a:b], x[a:b], sigma[a:b], h)
     return v, used, steps
 
 
@@ -344,7 +368,7 @@ def estimate_velocity(
         uniform = bool(np.max(np.abs(step - median)) <= _UNIFORM_TOL * median)
         w_range, steps = (w, w), []
         if one_way and window is None and sigma > 0.0:
-            v, used, steps = _adaptive(t, x, sigma, h)
+            v, used, steps = _adaptive(t, x, local_noise(x), h)
             w, w_range = int(np.median(used)) | 1, (int(used.min()), int(used.max()))
             rule = "noise" if w_range[1] > _WINDOW_MIN else "minimum"
         elif uniform:

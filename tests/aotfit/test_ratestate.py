@@ -106,3 +106,22 @@ def test_fitted_stiffness_equals_given_stiffness():
         {**vals, "k_rig": 4e3}, Series.from_segments([(t, v, 1.0)])
     )
     np.testing.assert_array_equal(given, fitted)
+
+
+def test_stiffness_comes_from_the_log_or_the_profile(tmp_path):
+    from aotfit.data import prepare
+    from aotfit.errors import FitInputError
+    from aotfit.logs import ReadOptions, parse_log_text
+
+    rows = "".join(f"{i},{i},0.5\n" for i in range(8))
+    head = "time [s],displacement [um],friction_coefficient [-]\n"
+    given = parse_log_text("# kind: shaker\n# stiffness [1/um]: 0.003\n" + head + rows)
+    assert prepare([given]).series.stiffness == pytest.approx(3000.0)
+    profile = tmp_path / "rig.toml"
+    profile.write_text('name = "rig"\n[meta]\nstiffness = "0.002 1/um"\n', encoding="utf-8")
+    from_profile = parse_log_text("# kind: shaker\n" + head + rows, options=ReadOptions(profile=profile))
+    assert prepare([from_profile]).series.stiffness == pytest.approx(2000.0)
+    none = parse_log_text("# kind: shaker\n" + head + rows)
+    assert prepare([none]).series.stiffness == 0.0
+    with pytest.raises(FitInputError, match="different rig stiffnesses"):
+        prepare([given, from_profile])

@@ -1,0 +1,39 @@
+"""A noisy biaxial (double-direct shear) test as issue 20 describes it, synthetic:
+2.3 -> 23 -> 229 µm/s at 75 and 100 MPa, ±25 µm displacement noise per sample over the
+middle 60 % of the test, mu 0.51 at 75 MPa and 0.49 at 100 MPa, no velocity column and
+no stiffness (aotfit.synth_rsf.biaxial_log)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aotfit.diagnose import diagnose
+from aotfit.synth_rsf import biaxial_log
+
+
+@pytest.fixture(scope="module")
+def test_log():
+    return biaxial_log(seed=1, dt=5e-3)
+
+
+def test_reads_without_unsigned_force_and_without_reversals(test_log):
+    log = test_log.log
+    vel = log.provenance["velocity"]
+    assert vel["source"] == "derived" and vel["one_direction"] and vel["reversals"] == 0
+    assert np.mean(np.diff(log.x) < 0) > 0.3  # differences flip sign at almost every sample
+    assert np.all(log.friction > 0) and np.all(log.v >= 0)
+    # each stage's speed within 10 % (stage means over its middle half)
+    t = log.t
+    for lo, hi, speed in ((20.0, 110.0, 2.3e-6), (133.0, 141.0, 23e-6), (288.6, 289.4, 229e-6)):
+        m = (t > lo) & (t < hi)
+        assert np.median(log.v[m]) == pytest.approx(speed, rel=0.1), (lo, hi)
+
+
+@pytest.mark.slow
+def test_diagnosis_names_speed_and_load_not_presliding(test_log):
+    diag = diagnose("coulomb", [test_log.log], seed=0)
+    named = [f.effect for f in diag.findings]
+    assert any(n in named for n in ("rate_state", "stribeck", "viscous")), named
+    assert "load_exponent" in named, named
+    assert "dahl" not in named and "lugre" not in named, named
