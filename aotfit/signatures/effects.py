@@ -29,7 +29,7 @@ def _bands(f: Features) -> list[np.ndarray]:
 
 def _steady_mask(f: Features) -> np.ndarray:
     """Samples away from reversals (the plateau of each stroke)."""
-    if f.steady or f.n_reversals <= 2:
+    if f.steady or f.one_direction or f.n_reversals <= 2:
         return np.ones_like(f.v, dtype=bool)
     m = f.tsr >= 0.2 * f.half_period
     return m if np.count_nonzero(m) > 10 else np.ones_like(f.v, dtype=bool)
@@ -186,7 +186,7 @@ def _window_share(f, e, mask, what):
 
 
 def sig_presliding(f, e, pred, level):
-    if f.steady or f.n_reversals <= 2:
+    if f.steady or f.one_direction or f.n_reversals <= 2:
         return 0.0, "no reversals in the data"
     tau = 0.1 * f.half_period
     share, frac, lift, text = _window_share(
@@ -208,12 +208,12 @@ def sig_transients(f, e, pred, level):
         share, frac, lift, text = _window_share(
             f, e, t0 < tau, f"the first {_time_text(tau)} after each velocity step"
         )
-    elif f.n_reversals <= 2 and f.n_steps > 0:  # one direction: velocity steps, no reversal
+    elif (f.one_direction or f.n_reversals <= 2) and f.n_steps > 0:  # steps, no reversal
         tau = 0.2 * float(np.ptp(f.t)) / (f.n_steps + 1)
         share, frac, lift, text = _window_share(
             f, e, f.tss < tau, f"the first {_time_text(tau)} after each velocity step"
         )
-    elif f.n_reversals <= 2:
+    elif f.one_direction or f.n_reversals <= 2:
         return 0.0, "no velocity step and no reversal in the data"
     else:
         tau = 0.2 * f.half_period

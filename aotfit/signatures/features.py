@@ -73,6 +73,10 @@ class Features:
         self.half_period = float(np.median(gaps)) if gaps.size else float(np.ptp(s.t) or 1.0)
         self.n_reversals = int(rev.size)
         self.tss, self.n_steps = time_since_velocity_step(s.t, s.v, s.starts)
+        # every log a one-direction test (aotfit.logs.velocity): a zero where the noise
+        # would have reversed a derived velocity is no reversal
+        vel = [lg.provenance.get("velocity") or {} for lg in data.logs]
+        self.one_direction = bool(vel) and all(d.get("one_direction") for d in vel)
 
     def _phase(self) -> np.ndarray:
         out = np.zeros_like(self.t)

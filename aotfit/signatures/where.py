@@ -44,7 +44,7 @@ def partitions(f: Features) -> list[tuple[str, list[tuple[str, np.ndarray]]]]:
             [("forward sliding (v > 0)", f.v > 0), ("backward sliding (v < 0)", f.v <= 0)],
         )
     )
-    if not f.steady and f.n_reversals > 2:
+    if not f.steady and f.n_reversals > 2 and not f.one_direction:
         tau = 0.1 * f.half_period
         out.append(
             (
