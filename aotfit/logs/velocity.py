@@ -281,13 +281,21 @@ STEP_FACTOR = 1.5
 
 
 def _adaptive_segment(t, x, sigma, h):
-    """Per-sample window over one stretch without velocity steps (rule 4)."""
+    """Per-sample window over one stretch without velocity steps (rule 4).
+
+    Every window is a least-squares line (shifted inward at the stretch's ends): its
+    slope's noise σ_x/(h·√(w(w²−1)/12)) does not depend on where in the window the
+    sample sits, so the rule holds at the ends too. A window passes when that noise is
+    at most NOISE_SHARE of the speed it measures *in the direction of travel*, so an
+    estimate thrown backwards by the noise never passes.
+    """
     n = x.size
+    s = 1.0 if x[-1] >= x[0] else -1.0
     best = np.full(n, np.nan)
     chosen = np.zeros(n, dtype=np.int64)
     for w in _ladder(n):
-        v = _local_quadratic_slope(t, x, w) if w <= _SMALL else _running_slope(t, x, w)
-        ok = (chosen <= 0) & (slope_noise(sigma, h, w) <= NOISE_SHARE * np.abs(v))
+        v = _running_slope(t, x, w)
+        ok = (chosen <= 0) & (slope_noise(sigma, h, w) <= NOISE_SHARE * s * v)
         best[ok] = v[ok]
         chosen[ok] = w
         late = chosen <= 0  # the largest window so far where none passes yet
@@ -299,7 +307,8 @@ def _adaptive_segment(t, x, sigma, h):
 def _kinks(t: np.ndarray, x: np.ndarray, v: np.ndarray) -> list[int]:
     """Sample indices of the velocity steps: where the median speed of consecutive blocks
     changes by more than :data:`STEP_FACTOR`, placed at the breakpoint of the best
-    two-line fit of x within two blocks of it."""
+    two-line fit of x within two blocks of it, and kept when the two lines' slopes
+    differ by that factor and by more than 5 standard errors."""
     n = x.size
     n_blocks = int(min(200, max(2, n // (4 * _WINDOW_MIN))))
     edges = np.linspace(0, n, n_blocks + 1).astype(np.int64)
@@ -310,17 +319,57 @@ def _kinks(t: np.ndarray, x: np.ndarray, v: np.ndarray) -> list[int]:
     out: list[int] = []
     for j in jumps:
         lo, hi = int(edges[max(j - 2, 0)]), int(edges[min(j + 2, n_blocks)])
-        best, where = np.inf, -1
+        best, where, fits = np.inf, -1, None
         for k in range(lo + 3, hi - 3):
-            sse = 0.0
+            sse, pair = 0.0, []
             for a, b in ((lo, k), (k, hi)):
-                coef = np.polyfit(t[a:b] - t[k], x[a:b], 1)
-                sse += float(np.sum((np.polyval(coef, t[a:b] - t[k]) - x[a:b]) ** 2))
+                coef, res, *_ = np.polyfit(t[a:b] - t[k], x[a:b], 1, full=True)
+                sse += float(res[0]) if res.size else 0.0
+                pair.append((coef[0], b - a, t[a:b]))
             if sse < best:
-                best, where = sse, k
-        if where > 0 and (not out or where - out[-1] >= 2 * _WINDOW_MIN):
+                best, where, fits = sse, k, pair
+        if where <= 0 or fits is None:
+            continue
+        # a step only where the two slopes differ by 1.5x and by 5 standard errors
+        (s1, n1, t1), (s2, n2, t2) = fits
+        noise = np.sqrt(best / max(n1 + n2 - 4, 1))
+        se = noise * np.sqrt(1.0 / np.sum((t1 - t1.mean()) ** 2) + 1.0 / np.sum((t2 - t2.mean()) ** 2))
+        ratio = abs(s2 / s1) if s1 != 0 else np.inf
+        if max(ratio, 1.0 / ratio if ratio > 0 else np.inf) < STEP_FACTOR or abs(s2 - s1) < 5 * se:
+            continue
+        if not out or where - out[-1] >= 2 * _WINDOW_MIN:
             out.append(where)
-    return out
+    return _prune(t, x, out, 2 * int(edges[1] - edges[0]))
+
+
+def _slope_and_se(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    coef, res, *_ = np.polyfit(t - t.mean(), x, 1, full=True)
+    dof = max(t.size - 2, 1)
+    noise = np.sqrt(float(res[0]) / dof) if res.size else 0.0
+    return float(coef[0]), noise / np.sqrt(float(np.sum((t - t.mean()) ** 2)))
+
+
+def _prune(t: np.ndarray, x: np.ndarray, steps: list[int], reach: int) -> list[int]:
+    """Drop steps whose lines, fitted between the neighbouring steps (at most `reach`
+    samples), do not differ by STEP_FACTOR and 5 standard errors; until none is dropped."""
+    steps = sorted(steps)
+    changed = True
+    while changed and steps:
+        changed = False
+        bounds = [0, *steps, x.size]
+        for i, k in enumerate(steps):
+            a, b = max(bounds[i], k - reach), min(bounds[i + 2], k + reach)
+            if k - a < 3 or b - k < 3:
+                continue
+            s1, e1 = _slope_and_se(t[a:k], x[a:k])
+            s2, e2 = _slope_and_se(t[k:b], x[k:b])
+            ratio = abs(s2 / s1) if s1 != 0 else np.inf
+            big = max(ratio, 1.0 / ratio if ratio > 0 else np.inf) >= STEP_FACTOR
+            if not (big and abs(s2 - s1) >= 5 * np.hypot(e1, e2)):
+                steps.pop(i)
+                changed = True
+                break
+    return steps
 
 
 def _adaptive(t, x, sigma, h):
