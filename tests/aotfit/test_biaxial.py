@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aotfit.diagnose import diagnose
+from aotfit.diagnose import explain
 from aotfit.synth_rsf import biaxial_log
 
 
@@ -32,8 +32,14 @@ def test_reads_without_unsigned_force_and_without_reversals(test_log):
 
 @pytest.mark.slow
 def test_diagnosis_names_speed_and_load_not_presliding(test_log):
-    diag = diagnose("coulomb", [test_log.log], seed=0)
-    named = [f.effect for f in diag.findings]
+    """explain from coulomb: the normal-stress dependence first (the larger effect), then
+    a speed dependence; pre-sliding is not even tried (no reversal)."""
+    exp = explain("coulomb", [test_log.log], seed=0, max_steps=2)
+    named = [s.added for s in exp.steps if s.added]
+    assert named[0] == "load_exponent", named
     assert any(n in named for n in ("rate_state", "stribeck", "viscous")), named
-    assert "load_exponent" in named, named
     assert "dahl" not in named and "lugre" not in named, named
+    skipped = dict(exp.diagnoses[0].skipped)
+    assert skipped["dahl"] == skipped["lugre"] == "no reversals to show pre-sliding"
+    fit = next(d for d in exp.diagnoses if d.model == "coulomb+load_exponent").base
+    assert fit.params["beta"].value == pytest.approx(test_log.extra["beta"], abs=0.03)
