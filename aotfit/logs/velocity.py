@@ -25,9 +25,10 @@ time step and m = (w − 1)/2 for an odd window of w samples:
    none is (a hold), the largest. So a fast stage is differentiated over few samples and
    a slow one over many. No window straddles a **velocity step**: where the median speed
    of consecutive blocks (1/200 of the record) changes by more than 1.5×, the step is
-   placed at the breakpoint of the best two-line fit of x nearby, and each stretch
-   between steps is differentiated on its own (windows shifted inward at its ends), so
-   a step stays a step and the load point's travel is not smeared across it.
+   placed at the breakpoint of the best two-line fit of x nearby and kept where the lines
+   either side differ by 1.5× and 5 standard errors (:func:`_prune`); each stretch
+   between steps is differentiated on its own (least-squares lines shifted inward at its
+   ends), so a step stays a step and the load point's travel is not smeared across it.
    When the noise rule sets a wider window than the stroke rule would, the noise sets
    the velocity resolution and the reader says so in a warning.
    ``--velocity-window`` replaces the rule ("2 s" or a sample count).
@@ -246,9 +247,10 @@ def _local_quadratic_slope(t: np.ndarray, x: np.ndarray, w: int) -> np.ndarray:
     return slope
 
 
-def _ladder(n: int) -> list[int]:
+def _ladder(n: int, widest: int | None = None) -> list[int]:
     out, w = [], float(_WINDOW_MIN)
-    while int(w) | 1 <= max(_WINDOW_MIN, n // 4):
+    top = max(_WINDOW_MIN, n // 4 if widest is None else min(n // 4, widest))
+    while int(w) | 1 <= top:
         if not out or (int(w) | 1) > out[-1]:
             out.append(int(w) | 1)
         w *= np.sqrt(2.0)
@@ -274,13 +276,11 @@ def _running_slope(t: np.ndarray, x: np.ndarray, w: int) -> np.ndarray:
     return (w * stx - st * sx) / (w * stt - st * st)
 
 
-#: windows up to this many samples use the exact local quadratic, wider ones running sums
-_SMALL = 33
 #: a velocity step: the median speed of consecutive blocks changes by this factor
 STEP_FACTOR = 1.5
 
 
-def _adaptive_segment(t, x, sigma, h):
+def _adaptive_segment(t, x, sigma, h, widest=None):
     """Per-sample window over one stretch without velocity steps (rule 4).
 
     Every window is a least-squares line (shifted inward at the stretch's ends): its
@@ -293,7 +293,7 @@ def _adaptive_segment(t, x, sigma, h):
     s = 1.0 if x[-1] >= x[0] else -1.0
     best = np.full(n, np.nan)
     chosen = np.zeros(n, dtype=np.int64)
-    for w in _ladder(n):
+    for w in _ladder(n, widest):
         v = _running_slope(t, x, w)
         ok = (chosen <= 0) & (slope_noise(sigma, h, w) <= NOISE_SHARE * s * v)
         best[ok] = v[ok]
@@ -308,7 +308,8 @@ def _kinks(t: np.ndarray, x: np.ndarray, v: np.ndarray) -> list[int]:
     """Sample indices of the velocity steps: where the median speed of consecutive blocks
     changes by more than :data:`STEP_FACTOR`, placed at the breakpoint of the best
     two-line fit of x within two blocks of it, and kept when the two lines' slopes
-    differ by that factor and by more than 5 standard errors."""
+    (fitted up to the neighbouring steps, at most 8 blocks) differ by that factor and by
+    more than 5 standard errors."""
     n = x.size
     n_blocks = int(min(200, max(2, n // (4 * _WINDOW_MIN))))
     edges = np.linspace(0, n, n_blocks + 1).astype(np.int64)
@@ -330,16 +331,9 @@ def _kinks(t: np.ndarray, x: np.ndarray, v: np.ndarray) -> list[int]:
                 best, where, fits = sse, k, pair
         if where <= 0 or fits is None:
             continue
-        # a step only where the two slopes differ by 1.5x and by 5 standard errors
-        (s1, n1, t1), (s2, n2, t2) = fits
-        noise = np.sqrt(best / max(n1 + n2 - 4, 1))
-        se = noise * np.sqrt(1.0 / np.sum((t1 - t1.mean()) ** 2) + 1.0 / np.sum((t2 - t2.mean()) ** 2))
-        ratio = abs(s2 / s1) if s1 != 0 else np.inf
-        if max(ratio, 1.0 / ratio if ratio > 0 else np.inf) < STEP_FACTOR or abs(s2 - s1) < 5 * se:
-            continue
         if not out or where - out[-1] >= 2 * _WINDOW_MIN:
             out.append(where)
-    return _prune(t, x, out, 2 * int(edges[1] - edges[0]))
+    return _prune(t, x, out, 8 * int(edges[1] - edges[0]))
 
 
 def _slope_and_se(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
@@ -376,12 +370,14 @@ def _adaptive(t, x, sigma, h):
     """Rule 4 for a one-direction test: per-sample windows that never straddle a velocity
     step (each stretch between steps is differentiated on its own, windows shifted inward
     at its ends). Returns (v, windows, steps)."""
-    v, used = _adaptive_segment(t, x, sigma, h)
+    # the pilot's windows span at most two of _kinks' blocks, so a step is not smeared
+    # over more blocks than the block-to-block ratio can see
+    v, used = _adaptive_segment(t, x, sigma, h, widest=max(_WINDOW_MIN, 2 * (x.size // 200)))
     steps = [k for k in _kinks(t, x, v) if _WINDOW_MIN <= k <= x.size - _WINDOW_MIN]
     bounds = [0, *steps, x.size]
-    if steps:
-        for a, b in zip(bounds[:-1], bounds[1:]):
-            v[a:b], used[a:b] = _adaptive_segment(t[a:b], x[a:b], sigma[a:b], h)
+    # the stretches between the steps (the whole log without one), with the full ladder
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        v[a:b], used[a:b] = _adaptive_segment(t[a:b], x[a:b], sigma[a:b], h)
     return v, used, steps
 
 
