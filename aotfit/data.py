@@ -295,6 +295,26 @@ def joint_velocity_resolution(segments) -> float:
     return min(velocity_resolution(np.asarray(v, dtype=float)) for _, v, _ in segments)
 
 
+def rig_stiffness(logs: list[Log]) -> float:
+    """The rig stiffness k [1/m] the logs give (metadata ``stiffness``), 0 when none does.
+
+    It couples rate-and-state to the load point (:mod:`aotfit.models.ratestate`); logs
+    fitted together must agree on it.
+    """
+    values = {
+        float(lg.meta["stiffness"]) for lg in logs if isinstance(lg.meta.get("stiffness"), float)
+    }
+    if len(values) > 1:
+        raise FitInputError(
+            "the logs give different rig stiffnesses ("
+            f"{', '.join(f'{v:g}' for v in sorted(values))}"
+            " 1/m): fit them apart, or give one stiffness"
+        )
+    if values and len(values) == 1 and any("stiffness" not in lg.meta for lg in logs):
+        raise FitInputError("some logs give a rig stiffness and some do not: fit them apart")
+    return values.pop() if values else 0.0
+
+
 def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitData:
     """Arrays for a (joint) fit of ``logs``.
 
@@ -355,7 +375,11 @@ def prepare(logs: list[Log] | tuple[Log, ...], *, stages: bool = False) -> FitDa
     w = np.concatenate(ws)
     w = w / np.mean(w)
     series = Series.from_segments(
-        segs, steady=steady, v_eps=joint_velocity_resolution(segs), per_normal=per_normal
+        segs,
+        steady=steady,
+        v_eps=joint_velocity_resolution(segs),
+        per_normal=per_normal,
+        stiffness=rig_stiffness(logs),
     )
     y = np.concatenate(ys).astype(float)
     if not steady:

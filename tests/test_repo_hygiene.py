@@ -34,14 +34,20 @@ TOP_FOLDERS = ("aotfit", "aotsim", "datasets", "docs", "examples", "scripts", "t
 # ``/a/b/<top>/`` or ``C:\a\<top>\``, not inside a URL (``https://host/x/tests/``) nor
 # after ``..``, ``~`` or a word character (``../datasets/``, ``x/docs/``: relative).
 ABSOLUTE = re.compile(
-    r"(?<![\w.:/~\\-])(?:/|[A-Za-z]:\\)(?:[\w.-]+[/\\])+?(?:"
-    + "|".join(TOP_FOLDERS)
-    + r")[/\\]"
+    r"(?<![\w.:/~\\-])(?:/|[A-Za-z]:\\)(?:[\w.-]+[/\\])+?(?:" + "|".join(TOP_FOLDERS) + r")[/\\]"
 )
 
 # folders a walk outside git leaves out: made by runs (.gitignore), never distributed
-NOT_SOURCE = {".git", ".venv", "__pycache__", ".pytest_cache", ".hypothesis", "build", "demo-out",
-              "realdata-out"}
+NOT_SOURCE = {
+    ".git",
+    ".venv",
+    "__pycache__",
+    ".pytest_cache",
+    ".hypothesis",
+    "build",
+    "demo-out",
+    "realdata-out",
+}
 
 
 def _in_git_checkout() -> bool:

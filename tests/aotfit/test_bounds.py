@@ -176,8 +176,18 @@ def test_a_profile_gives_bounds_and_bound_wins(sweep_file, tmp_path):
     assert doc["at_bound"] == [] and 1.5 < doc["params"]["mu_c"]["value"] < 4
     r = CliRunner().invoke(
         main,
-        ["fit", sweep_file, "--model", "coulomb", "--no-db", "--json", "--profile", str(prof),
-         "--bound", "mu_c=0.001:1.8"],
+        [
+            "fit",
+            sweep_file,
+            "--model",
+            "coulomb",
+            "--no-db",
+            "--json",
+            "--profile",
+            str(prof),
+            "--bound",
+            "mu_c=0.001:1.8",
+        ],
     )
     hit = json.loads(r.stdout)["at_bound"]
     assert [(h["param"], h["bound"]) for h in hit] == [("mu_c", 1.8)]

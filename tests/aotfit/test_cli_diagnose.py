@@ -107,9 +107,7 @@ def _text_table(text: str) -> list[dict]:
             rows.append({"effect": skipped[1], "tested": False, "reason": skipped[2]})
             i += 1
             continue
-        tested = re.match(
-            r"^  ([*n ]) (\w+)\s+ΔBIC\s+(\S+)  rmse (\S+)  CV rmse (\S+)", line
-        )
+        tested = re.match(r"^  ([*n ]) (\w+)\s+ΔBIC\s+(\S+)  rmse (\S+)  CV rmse (\S+)", line)
         if not tested:
             i += 1
             continue

@@ -164,8 +164,19 @@ def test_diagnosis_json_has_exactly_the_documented_keys(hidden_results):
     assert doc["at_bound"] == []
     assert all(
         set(c)
-        == {"effect", "tested", "counted", "nuisance", "reason", "delta_bic", "rmse_after",
-            "cv_rmse_after", "cv_gain", "evidence", "signature"}  # fmt: skip
+        == {
+            "effect",
+            "tested",
+            "counted",
+            "nuisance",
+            "reason",
+            "delta_bic",
+            "rmse_after",
+            "cv_rmse_after",
+            "cv_gain",
+            "evidence",
+            "signature",
+        }  # fmt: skip
         for c in doc["candidates"]
     )
     assert doc["suggested_model"] == d.top.suggested_model
