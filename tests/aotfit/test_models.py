@@ -268,10 +268,17 @@ def test_replicate_kernel_equals_reference_and_averages_to_one(spec, rng):
     vals = base.random_values(rng)
     f0 = base.evaluate(vals, series)
     f = model.evaluate({**vals, "rep_1": 0.05, "rep_2": -0.02}, series)
+    checked = 0
     for g, e in enumerate((0.05, -0.02, -0.03)):
         m = series.group == g
-        if "dahl" not in spec:
+        # the deviation scales the level L (mu_c, mu_s), which Dahl follows; an additive
+        # viscous term is not scaled: the base law with this log's levels scaled is the same
+        scaled = {**vals, "mu_c": vals["mu_c"] * (1 + e), "mu_s": vals["mu_s"] * (1 + e)}
+        np.testing.assert_allclose(f[m], base.evaluate(scaled, series)[m], rtol=1e-9, atol=1e-12)
+        if "dahl" not in spec and "viscous" not in spec:
             np.testing.assert_allclose(f[m], f0[m] * (1 + e), rtol=1e-12)
+        checked += int(m.sum())
+    assert checked == len(series)  # every log's samples were compared
     assert model.bound(1).names == base.names
 
 
