@@ -201,6 +201,39 @@ class StaticProfile:
         out.update(mode=self.mode, mu=self.mu, contact=self.contact, hookload=self.hookload)
         return out
 
+    def to_pandas(self):
+        """One row per node: ``s [m]``, ``tension [N]``, ``normal_force [N/m]`` …"""
+        import pandas as pd
+
+        cols = {"s [m]": self.s, "tension [N]": self.tension}
+        cols |= {"normal_force [N/m]": self.normal_force, "friction [N/m]": self.friction}
+        return pd.DataFrame(cols | {"q [N/m]": self.q})
+
+    def plot(self, ax: Any = None, kind: str = "tension") -> Any:
+        """The profile along the string (:func:`aotsim.hookload.figures.draw_profile`)."""
+        from aotsim.hookload.figures import draw_profile
+
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            ax = plt.figure(figsize=(7, 4)).add_subplot()
+        return draw_profile(self, ax, kind)
+
+    def _repr_html_(self) -> str:
+        from aotfit.htmlout import html_table
+
+        rows = [("hook load", f"{self.hookload / 1e3:.1f} kN"),
+                ("force at the bit", f"{self.bit_force / 1e3:.1f} kN"),
+                ("bit depth", f"{self.depth:.0f} m"), ("mode", self.mode),
+                ("μ", f"{self.mu:g}"), ("contact", self.contact)]  # fmt: skip
+        return html_table(["", "value"], rows, "static hook load")
+
+    def __repr__(self) -> str:
+        return (
+            f"StaticProfile({self.mode}: hook load {self.hookload / 1e3:.1f} kN at "
+            f"{self.depth:.0f} m, μ {self.mu:g}, {self.contact})"
+        )
+
 
 def _check_mode(mode: str) -> None:
     if mode not in HOOKLOAD_MODES:
@@ -289,23 +322,30 @@ def hookload_vs_depth(
     mu: float | None = None,
     contact: str | None = None,
     block_weight: float = 0.0,
-) -> dict[str, FloatArray]:
+) -> Any:
     """Hook load [N] with the bit at each depth (string of that length, top pipe filling up).
 
     Returns
     -------
-    dict
-        ``{"depth": depths, mode: hook loads, ...}`` for every requested mode.
+    HookLoadCurves
+        A mapping ``{"depth": depths, mode: hook loads, ...}`` for every requested mode,
+        that also shows itself in a notebook (:mod:`aotsim.hookload.curves`).
     """
+    from aotsim.hookload.curves import HookLoadCurves
+
     d = np.atleast_1d(np.asarray(depths, dtype=float))
     modes = tuple(modes)
-    out: dict[str, FloatArray] = {"depth": d}
+    loads: dict[str, FloatArray] = {}
     for m in modes:
         _check_mode(m)
-        out[m] = block_weight + np.array(
+        loads[m] = block_weight + np.array(
             [static_profile(case, m, mu, x, contact=contact).hookload for x in d]
         )
-    return out
+    fr = case.friction
+    return HookLoadCurves(
+        d, loads, mu=fr.mu if mu is None else mu, contact=contact or fr.contact,
+        block_weight=block_weight,
+    )  # fmt: skip
 
 
 def read_measured(

@@ -232,3 +232,25 @@ def test_compare_measured(tmp_path):
     with pytest.raises(CaseError, match="mode") as info:
         compare_measured(case, tmp_path / "bad.csv")
     assert info.value.line == 3
+
+
+def test_hook_loads_show_themselves_in_a_notebook():
+    """hookload_vs_depth is still a mapping; it and a static profile draw their own data."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    case = load_case(ROOT / "datasets" / "wells" / "jhw-x.toml", purpose="hookload")
+    curves = hookload_vs_depth(case, [1000.0, 3000.0, 5520.0], ("trip_out", "drilling"))
+    assert list(curves) == ["depth", "trip_out", "drilling"] and len(curves) == 3
+    df = curves.to_pandas()
+    assert list(df.columns) == ["depth [m]", "trip_out [N]", "drilling [N]"]
+    assert np.array_equal(df["drilling [N]"], curves["drilling"])
+    ax = curves.plot(measured={"depth": [3000.0], "measured": [9e5]})
+    assert np.allclose(ax.lines[0].get_ydata(), curves["trip_out"] / 1e3)
+    assert ax.lines[-1].get_label() == "measured"
+    assert "trip_out [kN]" in curves._repr_html_() and "HookLoadCurves(3 depths" in repr(curves)
+    prof = static_profile(case, "trip_out", None, 5520.0)
+    assert prof.hookload == curves["trip_out"][-1]
+    assert np.allclose(prof.plot().lines[0].get_ydata(), prof.tension / 1e3)
+    assert list(prof.to_pandas()["tension [N]"]) == list(prof.tension)
+    assert "hook load" in prof._repr_html_() and repr(prof).startswith("StaticProfile(trip_out")
