@@ -21,7 +21,13 @@ ASSERTED = ("aotfit", "aotsim")
 MAX_LINES = 500
 
 #: modules allowed over MAX_LINES, with the reason (name -> reason)
-LONG_MODULES: dict[str, str] = {}
+LONG_MODULES: dict[str, str] = {
+    "aotfit.models.engine": (
+        "520 lines after issue 20 merged two features into it (rate-and-state through the rig "
+        "and the known-load coefficient target): the Series dataclass (about 170 lines) is "
+        "its seam and moves to aotfit/models/series.py next (issue 21 reworks this kernel)"
+    ),
+}
 
 #: import cycles known and being fixed elsewhere: members -> reason
 KNOWN_CYCLES: dict[frozenset[str], str] = {}
