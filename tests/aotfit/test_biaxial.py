@@ -31,15 +31,26 @@ def test_reads_without_unsigned_force_and_without_reversals(test_log):
 
 
 @pytest.mark.slow
-def test_diagnosis_names_speed_and_load_not_presliding(test_log):
-    """explain from coulomb: the normal-stress dependence first (the larger effect), then
-    a speed dependence; pre-sliding is not even tried (no reversal)."""
+def test_diagnosis_names_load_and_shows_speed_not_presliding(test_log):
+    """explain from coulomb: the normal-stress dependence first (the larger effect); the
+    speed dependence shows in the candidate table (rate_state and stribeck each lower the
+    BIC by more than 9e4 and the rmse from 448 N to 170 / 193 N) but does not count today:
+    rate_state's blocked CV restarts the state at steady sliding in every held-out block
+    (its CV rmse rises 45 %), and stribeck's refit cannot identify v_s and delta. Pre-sliding
+    is not even tried (no reversal). This records the limit the issue 20 note states; when
+    the CV carries the state into held-out blocks, the speed law must be named here."""
     exp = explain("coulomb", [test_log.log], seed=0, max_steps=2)
     named = [s.added for s in exp.steps if s.added]
     assert named[0] == "load_exponent", named
-    assert any(n in named for n in ("rate_state", "stribeck", "viscous")), named
     assert "dahl" not in named and "lugre" not in named, named
     skipped = dict(exp.diagnoses[0].skipped)
     assert skipped["dahl"] == skipped["lugre"] == "no reversals to show pre-sliding"
     fit = next(d for d in exp.diagnoses if d.model == "coulomb+load_exponent").base
     assert fit.params["beta"].value == pytest.approx(test_log.extra["beta"], abs=0.03)
+    after = next(d for d in exp.diagnoses if d.model == "coulomb+load_exponent")
+    rows = {c["effect"]: c for c in after.candidates()}
+    for effect in ("rate_state", "stribeck"):
+        assert rows[effect]["tested"] and rows[effect]["delta_bic"] < -9e4, rows[effect]
+        assert rows[effect]["rmse_after"] < 0.5 * after.metrics["rmse"], rows[effect]
+    assert "CV rmse rose" in rows["rate_state"]["reason"], rows["rate_state"]
+    assert "cannot identify" in rows["stribeck"]["reason"], rows["stribeck"]
