@@ -14,8 +14,7 @@ The package face, for a notebook or a script (each name is imported on first use
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from aotfit.face import lazy_face
 
 __version__ = "0.1.0"
 
@@ -34,13 +33,4 @@ _FACE = {
 __all__ = ["__version__", *_FACE]
 
 
-def __getattr__(name: str) -> Any:
-    if name in _FACE:
-        value = getattr(importlib.import_module(_FACE[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'aotfit' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_face("aotfit", _FACE, globals())

@@ -12,8 +12,7 @@ The package face (each name is imported on first use)::
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from aotfit.face import lazy_face
 
 __version__ = "0.1.0"
 
@@ -31,13 +30,4 @@ _FACE = {
 __all__ = ["__version__", *_FACE]
 
 
-def __getattr__(name: str) -> Any:
-    if name in _FACE:
-        value = getattr(importlib.import_module(_FACE[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'aotsim' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_face("aotsim", _FACE, globals())

@@ -16,6 +16,36 @@ def _params(res: FitResult) -> dict[str, dict]:
     return {k: p.to_dict() for k, p in res.params.items()}
 
 
+class _Shown:
+    """The notebook face of a comparison, diagnosis or explanation: an HTML table with the
+    verdict, a one-line repr, a data frame and the report's panels
+    (:mod:`aotfit.report.notebook`)."""
+
+    def _repr_html_(self) -> str:
+        from aotfit.report.notebook import result_html
+
+        return result_html(self)
+
+    def __repr__(self) -> str:
+        from aotfit.report.notebook import short
+
+        return short(self)
+
+    def to_pandas(self):
+        """One row per model (a comparison), per candidate effect (a diagnosis: the
+        candidate table) or per step (an explanation); units in the column names."""
+        from aotfit.report.notebook import result_frame
+
+        return result_frame(self)
+
+    def plot(self, ax=None, kind: str | None = None, against: str = "velocity"):
+        """One panel of the report on ``ax``: ``kind`` in :data:`aotfit.report.notebook.KINDS`
+        (default ``"measured"``; ``"steps"``, the error fall, for an explanation); the Axes."""
+        from aotfit.report.notebook import plot
+
+        return plot(self, ax, kind, against)
+
+
 @dataclass(frozen=True)
 class ModelScore:
     """One model of a :class:`Comparison`."""
@@ -37,8 +67,8 @@ class ModelScore:
         }
 
 
-@dataclass(frozen=True)
-class Comparison:
+@dataclass(frozen=True, repr=False)
+class Comparison(_Shown):
     """Several models fitted on the same logs. ``best`` has the lowest BIC."""
 
     #: what :mod:`aotfit.report` draws for it
@@ -54,29 +84,6 @@ class Comparison:
 
     def to_dict(self) -> dict[str, Any]:
         return {"models": [m.to_dict() for m in self.models], "best": self.best}
-
-    def _repr_html_(self) -> str:
-        from aotfit.report.notebook import result_html
-
-        return result_html(self)
-
-    def __repr__(self) -> str:
-        from aotfit.report.notebook import short
-
-        return short(self)
-
-    def to_pandas(self):
-        """One row per model, units in the column names (:mod:`aotfit.report.notebook`)."""
-        from aotfit.report.notebook import result_frame
-
-        return result_frame(self)
-
-    def plot(self, ax=None, kind: str | None = None, against: str = "velocity"):
-        """One panel of the report on ``ax``: ``kind`` in :data:`aotfit.report.notebook.KINDS`
-        (default ``"measured"``); returns the Axes."""
-        from aotfit.report.notebook import plot
-
-        return plot(self, ax, kind, against)
 
 
 @dataclass(frozen=True)
@@ -155,8 +162,8 @@ def skipped_row(effect: str, reason: str) -> dict[str, Any]:
     }
 
 
-@dataclass(frozen=True)
-class Diagnosis:
+@dataclass(frozen=True, repr=False)
+class Diagnosis(_Shown):
     """Outcome of :func:`aotfit.diagnose.diagnose`.
 
     ``findings`` holds the counted physical effects, best first; ``nuisance`` the
@@ -231,30 +238,6 @@ class Diagnosis:
             }
         return out
 
-    def _repr_html_(self) -> str:
-        from aotfit.report.notebook import result_html
-
-        return result_html(self)
-
-    def __repr__(self) -> str:
-        from aotfit.report.notebook import short
-
-        return short(self)
-
-    def to_pandas(self):
-        """One row per candidate effect (the candidate table), units in the column names
-        (:mod:`aotfit.report.notebook`)."""
-        from aotfit.report.notebook import result_frame
-
-        return result_frame(self)
-
-    def plot(self, ax=None, kind: str | None = None, against: str = "velocity"):
-        """One panel of the report on ``ax``: ``kind`` in :data:`aotfit.report.notebook.KINDS`
-        (default ``"measured"``); returns the Axes."""
-        from aotfit.report.notebook import plot
-
-        return plot(self, ax, kind, against)
-
 
 @dataclass(frozen=True)
 class Step:
@@ -286,8 +269,8 @@ class Step:
         }
 
 
-@dataclass(frozen=True)
-class Explanation:
+@dataclass(frozen=True, repr=False)
+class Explanation(_Shown):
     """The diagnose → add → refit loop of :func:`explain`."""
 
     #: what :mod:`aotfit.report` draws for it
@@ -304,26 +287,3 @@ class Explanation:
             "final_model": self.final_model,
             "verdict": self.verdict,
         }
-
-    def _repr_html_(self) -> str:
-        from aotfit.report.notebook import result_html
-
-        return result_html(self)
-
-    def __repr__(self) -> str:
-        from aotfit.report.notebook import short
-
-        return short(self)
-
-    def to_pandas(self):
-        """One row per step, units in the column names (:mod:`aotfit.report.notebook`)."""
-        from aotfit.report.notebook import result_frame
-
-        return result_frame(self)
-
-    def plot(self, ax=None, kind: str | None = None, against: str = "velocity"):
-        """One panel of the report on ``ax``: ``kind`` in :data:`aotfit.report.notebook.KINDS`
-        (default ``"steps"``, the error fall); returns the Axes."""
-        from aotfit.report.notebook import plot
-
-        return plot(self, ax, kind, against)

@@ -11,6 +11,17 @@ import numpy as np
 from aotfit.identify.space import SearchSpace
 
 
+def bound_position(space, x: np.ndarray, i: int) -> tuple[float, float, float, float]:
+    """``(span, pos, lo, hi)`` of parameter ``i``: the search box's width, the value and the
+    hard bounds, on the scale the search uses (log10 for a log-scaled parameter)."""
+    p = space.specs[i]
+    lower, upper = float(space.lower[i]), float(space.upper[i])
+    if p.log:
+        span = math.log10(space.box_hi[i]) - math.log10(space.box_lo[i])
+        return span, math.log10(max(x[i], 1e-300)), math.log10(lower), math.log10(upper)
+    return space.box_hi[i] - space.box_lo[i], x[i], lower, upper
+
+
 def at_bounds(space: SearchSpace, x: np.ndarray, target: str) -> list[dict[str, Any]]:
     """The parameters that ended at a hard bound, with the ``--bound`` that widens it.
 
@@ -28,12 +39,7 @@ def at_bounds(space: SearchSpace, x: np.ndarray, target: str) -> list[dict[str, 
         unit = p.unit_for(target)
         u = "" if unit == "-" else f" {unit}"
         lower, upper = float(space.lower[i]), float(space.upper[i])
-        if p.log:
-            span = math.log10(space.box_hi[i]) - math.log10(space.box_lo[i])
-            pos = math.log10(max(x[i], 1e-300))
-            lo, hi = math.log10(lower), math.log10(upper)
-        else:
-            span, pos, lo, hi = space.box_hi[i] - space.box_lo[i], x[i], lower, upper
+        span, pos, lo, hi = bound_position(space, x, i)
         side = None
         if abs(pos - lo) <= 1e-3 * span and (lower != 0.0 or x[i] > 0.0):
             side, bound = "lower", lower

@@ -30,10 +30,10 @@ estimate is the difference to the embedded linearly implicit Euler solution, kep
 :data:`ATOL` in λ and ψ (the error estimate is that of the first-order solution: the
 second-order one kept is far closer; the test against Radau bounds it). v_lp is the
 sample step's mean, Δx/Δt. The slip δ is the trapezoid of v over the sub-steps. A step
-that needs more than :data:`MAX_SUBSTEPS` sub-steps, or whose slip velocity leaves e^±60·v*, returns NaN
-(the fit then sees an infinite error for those parameters), and so does the rest of the
-log at no further cost: unstable sliding (k below (b − a)/D_c, stick-slip) is no
-velocity-step test to fit.
+that needs more than :data:`MAX_SUBSTEPS` sub-steps, or whose slip velocity leaves
+e^±60·v*, returns NaN (the fit then sees an infinite error for those parameters), and
+so does the rest of the log at no further cost: unstable sliding (k below (b − a)/D_c,
+stick-slip) is no velocity-step test to fit.
 
 Initial state: steady sliding at the first sample's speed (floored at the velocity
 resolution). Each law has one definition here: numba kernels used by the fused model

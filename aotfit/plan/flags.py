@@ -22,7 +22,6 @@ extrapolated parameter therefore reaches min(V_f, max_speed).
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -37,14 +36,9 @@ BOUND_TOL = 1e-3
 
 def at_bound(space: SearchSpace, x: np.ndarray, i: int) -> str | None:
     """``"lower"``/``"upper"`` when parameter ``i`` sits at a hard bound, else None."""
-    p = space.specs[i]
-    lower, upper = space.lower[i], space.upper[i]
-    if p.log:
-        span = math.log10(space.box_hi[i]) - math.log10(space.box_lo[i])
-        pos = math.log10(max(x[i], 1e-300))
-        lo, hi = math.log10(lower), math.log10(upper)
-    else:
-        span, pos, lo, hi = space.box_hi[i] - space.box_lo[i], x[i], lower, upper
+    from aotfit.identify.checks import bound_position
+
+    span, pos, lo, hi = bound_position(space, x, i)
     if abs(pos - lo) <= BOUND_TOL * span:
         return "lower"
     if abs(pos - hi) <= BOUND_TOL * span:
