@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -32,22 +34,9 @@ def test_spring_slider_matches_radau(law, d_c):
     v[1:] = np.diff(x) / np.diff(t)  # the mean of each step, as dx/dt of the series
     series = Series.from_segments([(t, v, 1.0)], stiffness=2e3, v_eps=1e-12)
     # the series' trapezoid slip is what the coupled step reads as v_lp·dt: rebuild it
-    series = Series(
-        series.t,
-        series.dt,
-        series.v,
-        np.concatenate([[0.0], np.diff(x)]),
-        series.normal,
-        series.starts,
-        series.v_eps,
-        series.n_ref,
-        False,
-        None,
-        None,
-        None,
-        1e-6,
-        2e3,
-    )
+    series = replace(
+        series, dx=np.concatenate([[0.0], np.diff(x)]), dx_after=None, v_star=1e-6, stiffness=2e3
+    )  # by name: a positional Series breaks when a field is added (the merge of issue 20 did)
     spec = "coulomb+rate_state" if law == "aging" else "coulomb+rate_state_slip"
     model = parse_spec(spec)
     ours = model.evaluate(dict(mu_c=0.6, a=0.008, b=0.011, d_c=d_c), series)
